@@ -1,0 +1,1 @@
+"""The `teleoplog` command line: thin click commands, each a call into the library."""

@@ -1,0 +1,3 @@
+from teleoplog_cli.main import main
+
+main()
