@@ -1,0 +1,440 @@
+"""S1: the whole-body inverse kinematics as one QP over the 38 joint velocities, at 100 Hz.
+
+    min_qdot  sum_i w_i ||(J_i qdot - xdot_i) / L||^2 + sum_j w_j (qdot_j - qdot_j^r)^2
+              + lambda ||qdot||^2                                                  (S1)
+    s.t.      J_sole qdot = xdot_sole  (both soles, 6D, held where they were at reset)
+              J_com,x qdot = xdot_com,x
+              max(-vmax, k (q_min - q) / dt) <= qdot_joints <= min(vmax, k (q_max - q) / dt)
+              N (c_xy + J_com,xy qdot dt) <= d - margin        (support polygon)
+              [support_method "zmp": also N zmp(qdot) <= d - margin, with the ZMP
+               zmp = c_xy - c_z / g * (J_com,xy qdot - cdot_prev) / dt]
+
+The i terms are the hands, the waist height and com_y; the j terms the posture channels
+and the untracked joints (toward home). Every reference velocity is the feed-forward
+derivative plus a fraction ``gain`` of the position error per tick:
+``xdot = ydot + gain (y - ydot dt - x) / dt``. The QP is solved by proxsuite (dense,
+box constraints, warm-started). When it is infeasible (a com_x target outside the
+support polygon, or beyond what the velocity bounds allow in one tick), the constraints
+are relaxed in priority order, each level a QP of the same size on its own warm-started
+solver: (1) the com_x equality becomes a heavily weighted cost term (the CoM then goes
+as close to its target as the polygon allows); (2) in "zmp" mode, the ZMP rows are
+dropped as well; (3) the static support rows are dropped as well. The relaxed
+constraints are reported; if nothing is feasible the robot holds its configuration
+("failed"). The IK never returns NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from teleoplog.channels import POSTURE_CHANNELS, REFERENCE_CHANNELS
+from teleoplog.control.config import IKConfig
+from teleoplog.control.limits import joint_velocity_box
+from teleoplog.control.qp import DenseQP, QPSolution
+from teleoplog.control.robot import (
+    BASE_FRAME,
+    HEAD_FRAME,
+    SOLE_FRAMES,
+    RobotModel,
+)
+from teleoplog.control.support_polygon import SupportPolygon
+from teleoplog.control.tasks import HAND_TASK_FRAMES, build_task_layout
+from teleoplog.errors import ConfigError
+
+N_EQUALITIES = 13
+"""Rows of S1's equality: 6 per sole, 1 for com_x."""
+
+RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
+    "com": (("com_x",), ("com_x", "support_polygon")),
+    "zmp": (("com_x",), ("com_x", "zmp"), ("com_x", "zmp", "support_polygon")),
+}
+"""What each successive relaxation drops, per support method."""
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_LOCAL = pin.ReferenceFrame.LOCAL
+
+
+@dataclass(slots=True)
+class IKResult:
+    """One tick of the IK.
+
+    ``q`` (nq) and ``qdot`` (nv) are the command and the velocity that led to it;
+    ``joint_positions`` the 32 controlled joints in the order of ``joint_names``;
+    ``reference`` and ``achieved`` (forward kinematics of ``q``) are on ``channels``
+    (REFERENCE_CHANNELS); ``relaxed`` names the constraints that had to be relaxed
+    ("com_x", "zmp", "support_polygon"); ``solve_status`` is "solved", "relaxed" or "failed"
+    (then the robot held its configuration). ``task_errors`` and ``frames`` are computed
+    on access.
+    """
+
+    q: np.ndarray
+    qdot: np.ndarray
+    joint_names: tuple[str, ...]
+    joint_positions: np.ndarray
+    channels: tuple[str, ...]
+    reference: np.ndarray
+    achieved: np.ndarray
+    relaxed: tuple[str, ...]
+    solve_status: str
+    iterations: int
+    sole_drift: tuple[float, float]
+    frame_names: tuple[str, ...]
+    frame_placements: tuple[pin.SE3, ...]
+
+    @property
+    def task_errors(self) -> dict[str, float]:
+        """Reference minus achieved per task: m or rad; norms for the hands; soles' drift (m)."""
+        error = self.reference - self.achieved
+        errors = {
+            "com_x": float(error[0]), "com_y": float(error[1]), "waist_z": float(error[2]),
+            "r_hand": float(np.linalg.norm(error[3:6])),
+            "l_hand": float(np.linalg.norm(error[6:9])),
+        }
+        errors.update(zip(POSTURE_CHANNELS, error[9:].tolist(), strict=True))
+        errors["l_sole"], errors["r_sole"] = self.sole_drift
+        return errors
+
+    @property
+    def frames(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """World pose (xyz, quaternion xyzw) of root_link, hands, head and soles."""
+        return {
+            name: (
+                placement.translation.copy(),
+                pin.Quaternion(placement.rotation).coeffs().copy(),
+            )
+            for name, placement in zip(self.frame_names, self.frame_placements, strict=True)
+        }
+
+    @property
+    def joint_position_map(self) -> dict[str, float]:
+        """The controlled joint positions by name."""
+        return dict(zip(self.joint_names, self.joint_positions.tolist(), strict=True))
+
+    def achieved_on(self, channels: Sequence[str]) -> np.ndarray:
+        """The achieved values on the given channels, in that order."""
+        position = {c: i for i, c in enumerate(self.channels)}
+        return self.achieved[[position[c] for c in channels]]
+
+
+def achieved_reference(robot: RobotModel, q: np.ndarray) -> np.ndarray:
+    """Forward kinematics of q on REFERENCE_CHANNELS (com_x, com_y, waist_z, hands, postures)."""
+    model, data = robot.model, robot.data
+    com = pin.centerOfMass(model, data, q)  # also runs forward kinematics
+    pin.updateFramePlacements(model, data)
+    hands = [data.oMf[robot.frame_id(f)].translation for f in HAND_TASK_FRAMES]
+    waist_z = data.oMf[robot.frame_id(BASE_FRAME)].translation[2]
+    postures = [q[robot.q_index[c]] for c in POSTURE_CHANNELS]
+    return np.concatenate([com[:2], [waist_z], hands[0], hands[1], postures])
+
+
+class WholeBodyIK:
+    """The whole-body QP controller S1 on a :class:`RobotModel`; call :meth:`step` per tick.
+
+    Internally the joint-space arrays are in the model's order (``q[7:]``, ``v[6:]``), so
+    a tick needs no gather/scatter; results are reported on the robot's ``joint_names``.
+    """
+
+    def __init__(self, robot: RobotModel, config: IKConfig | None = None) -> None:
+        self.robot = robot
+        self.config = config if config is not None else IKConfig()
+        self.layout = build_task_layout(robot, self.config)
+        model = robot.model
+        self._model = model
+        self._data = model.createData()
+        # Frame order of every per-tick list: root_link, r_hand, l_hand, head, l_sole, r_sole.
+        self._frame_names = (
+            BASE_FRAME, *HAND_TASK_FRAMES, HEAD_FRAME, SOLE_FRAMES["l"], SOLE_FRAMES["r"]
+        )
+        self._fids = [robot.frame_id(f) for f in self._frame_names]
+        self._channel_maps: dict[tuple[str, ...], np.ndarray] = {}
+        nv = model.nv
+        self._nv = nv
+        to_model = np.array([robot.joint_names.index(j) for j in robot.model_order])
+        self._lower_limit = robot.lower_position_limits[to_model]
+        self._upper_limit = robot.upper_position_limits[to_model]
+        self._velocity_limit = robot.velocity_limits[to_model]
+        n_cost = len(self.layout.cartesian_channels)
+        self._Jt = np.zeros((n_cost, nv))
+        self._x_now = np.zeros(n_cost)
+        self._row_scale = self.layout.cartesian_row_scale[:, None].copy()
+        self._diagonal = np.diag(self.layout.diagonal)
+        self._joint_target = self.layout.joint_home.copy()
+        self._joint_feedforward = np.zeros(nv - 6)
+        self._zmp = self.config.support_method == "zmp"
+        self._A = np.zeros((N_EQUALITIES, nv))
+        self._b = np.zeros(N_EQUALITIES)
+        self._lower_box = np.full(nv, -np.inf)
+        self._upper_box = np.full(nv, np.inf)
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------
+
+    def reset(self, q: np.ndarray | None = None) -> None:
+        """Start from q (home by default); the soles are then held where they are in q."""
+        if q is None:
+            q = self.robot.home_configuration()
+        q = np.array(q, dtype=np.float64)
+        if q.shape != (self.robot.nq,) or not np.all(np.isfinite(q)):
+            raise ConfigError(f"IK reset needs a finite configuration of size {self.robot.nq}")
+        norm = np.linalg.norm(q[3:7])
+        if norm < 1e-9:
+            raise ConfigError("IK reset configuration has a zero base quaternion")
+        q[3:7] /= norm
+        self._q = q
+        self._update_kinematics(q)
+        self._sole_references = [self._placements[4].copy(), self._placements[5].copy()]
+        polygon = self.robot.support_polygon(q)
+        shrunk = polygon.shrunk(self.config.support_margin)
+        if not shrunk.is_valid():
+            raise ConfigError(
+                f"support margin {self.config.support_margin} m is larger than the feet allow"
+            )
+        self.support_polygon: SupportPolygon = polygon
+        self.shrunk_support_polygon: SupportPolygon = shrunk
+        self._support_x_range = (shrunk.vertices[:, 0].min(), shrunk.vertices[:, 0].max())
+        self._support_normals = shrunk.normals.copy()
+        self._support_offsets = shrunk.offsets.copy()
+        rows = len(shrunk.offsets) * (2 if self._zmp else 1)
+        nv = self._nv
+        self._C = np.zeros((rows, nv))
+        self._lower_in = np.full(rows, -np.inf)
+        self._upper_in = np.zeros(rows)
+        eps, max_iter = self.config.solver_eps_abs, self.config.solver_max_iter
+        self._qp = DenseQP(nv, N_EQUALITIES, rows, eps, max_iter)
+        self._relaxation_levels = [
+            (level, DenseQP(nv, N_EQUALITIES, rows, eps, max_iter))
+            for level in RELAXATION_LEVELS[self.config.support_method]
+        ]
+        self._Hr = np.zeros((nv, nv))
+        self._gr = np.zeros(nv)
+        self._Ar = np.zeros((N_EQUALITIES, nv))
+        self._br = np.zeros(N_EQUALITIES)
+        self._Cr = np.zeros((rows, nv))
+        self._upper_in_r = np.zeros(rows)
+        self._com_x_scale = (
+            math.sqrt(self.config.relaxed_com_x_weight) / self.config.cartesian_scale
+        )
+        self._previous_reference: np.ndarray | None = None
+        self._com_velocity = np.zeros(3)
+
+    @property
+    def q(self) -> np.ndarray:
+        """The current configuration (the last command)."""
+        return self._q.copy()
+
+    def _update_kinematics(self, q: np.ndarray) -> None:
+        """Joint Jacobians, the used frames' placements, CoM and its Jacobian: once per tick."""
+        model, data = self._model, self._data
+        pin.computeJointJacobians(model, data, q)
+        self._placements = [pin.updateFramePlacement(model, data, f) for f in self._fids]
+        self._Jcom = pin.jacobianCenterOfMass(model, data, True)
+        self._com = data.com[0].copy()
+
+    def _canonical(self, values: np.ndarray, channels: Sequence[str], what: str) -> np.ndarray:
+        """The values on REFERENCE_CHANNELS (a copy), checked for shape and finiteness."""
+        values = np.asarray(values, dtype=np.float64)
+        if channels is REFERENCE_CHANNELS:
+            if values.shape != (len(REFERENCE_CHANNELS),):
+                raise ConfigError(
+                    f"IK {what} has shape {values.shape}, expected ({len(REFERENCE_CHANNELS)},)"
+                )
+            canonical = values.copy()
+        else:
+            key = tuple(channels)
+            index = self._channel_maps.get(key)
+            if index is None:
+                position = {c: i for i, c in enumerate(key)}
+                missing = [c for c in REFERENCE_CHANNELS if c not in position]
+                if missing:
+                    raise ConfigError(f"IK {what} lacks channels: {', '.join(missing)}")
+                index = np.array([position[c] for c in REFERENCE_CHANNELS], dtype=np.intp)
+                self._channel_maps[key] = index
+            if values.shape != (len(key),):
+                raise ConfigError(
+                    f"IK {what} has shape {values.shape}, expected ({len(key)},) for its channels"
+                )
+            canonical = values[index]
+        if not math.isfinite(canonical.sum()):
+            pairs = zip(REFERENCE_CHANNELS, canonical.tolist(), strict=True)
+            bad = [c for c, v in pairs if not math.isfinite(v)]
+            raise ConfigError(f"IK {what} is not finite on: {', '.join(bad)}")
+        return canonical
+
+    # -- one tick ------------------------------------------------------------------------
+
+    def step(
+        self,
+        reference: np.ndarray,
+        channels: Sequence[str] = REFERENCE_CHANNELS,
+        reference_velocity: np.ndarray | None = None,
+        dt: float = 0.01,
+    ) -> IKResult:
+        """Track one reference sample for one tick of dt seconds (S1); returns the command.
+
+        ``reference`` holds at least the 20 REFERENCE_CHANNELS, in the order of
+        ``channels``; ``reference_velocity`` (same channels) is the feed-forward, by
+        default the backward finite difference of the references (zero on the first tick).
+        """
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ConfigError(f"IK time step must be > 0 s, got {dt}")
+        r = self._canonical(reference, channels, "reference")
+        if reference_velocity is not None:
+            rdot = self._canonical(reference_velocity, channels, "reference velocity")
+        elif self._previous_reference is None:
+            rdot = np.zeros_like(r)
+        else:
+            rdot = (r - self._previous_reference) / dt
+        self._previous_reference = r
+        self._dt = dt
+        cfg, lay = self.config, self.layout
+        model, data, q, nv = self._model, self._data, self._q, self._nv
+        Jcom, com, placements, fids = self._Jcom, self._com, self._placements, self._fids
+        # Reference velocities: feed-forward + gain * (position error at the step's start).
+        start = r - rdot * dt
+        gain = cfg.task_gain / dt
+        # Cartesian terms f_i (hands, waist height, com_y), rows scaled by sqrt(w) / L.
+        Jt, x_now = self._Jt, self._x_now
+        Jt[0:3] = pin.getFrameJacobian(model, data, fids[1], _LWA)[:3]
+        Jt[3:6] = pin.getFrameJacobian(model, data, fids[2], _LWA)[:3]
+        Jt[6] = pin.getFrameJacobian(model, data, fids[0], _LWA)[2]
+        Jt[7] = Jcom[1]
+        x_now[0:3] = placements[1].translation
+        x_now[3:6] = placements[2].translation
+        x_now[6] = placements[0].translation[2]
+        x_now[7] = com[1]
+        cc = lay.cartesian_channels
+        xdot = (rdot[cc] + gain * (start[cc] - x_now)) * lay.cartesian_row_scale
+        Jt *= self._row_scale
+        H = Jt.T @ Jt
+        H += self._diagonal
+        g = xdot @ Jt
+        # Postural terms g_j: the posture channels; the untracked joints pulled toward home.
+        target, feedforward = self._joint_target, self._joint_feedforward
+        target[lay.posture_slots] = start[lay.posture_channels]
+        feedforward[lay.posture_slots] = rdot[lay.posture_channels]
+        qj = q[7:]
+        g[6:] += lay.joint_weight * (feedforward + gain * (target - qj))
+        np.negative(g, out=g)
+        # Equalities: both soles held (6D each), com_x.
+        A, b = self._A, self._b
+        equality_gain = cfg.constraint_gain / dt
+        A[0:6] = pin.getFrameJacobian(model, data, fids[4], _LOCAL)
+        A[6:12] = pin.getFrameJacobian(model, data, fids[5], _LOCAL)
+        b[0:6] = pin.log6(placements[4].actInv(self._sole_references[0])).vector
+        b[6:12] = pin.log6(placements[5].actInv(self._sole_references[1])).vector
+        b[0:12] *= equality_gain
+        ci = lay.com_x_channel
+        A[12] = Jcom[0]
+        b[12] = rdot[ci] + equality_gain * (start[ci] - com[0])
+        # Support polygon: linearised CoM (and optionally the ZMP) inside the shrunk hull.
+        normals = self._support_normals
+        m = len(self._support_offsets)
+        NJ = normals @ Jcom[:2]
+        depth = self._support_offsets - normals @ com[:2]
+        C, upper_in = self._C, self._upper_in
+        np.multiply(NJ, dt, out=C[:m])
+        upper_in[:m] = depth
+        if self._zmp:
+            lever = com[2] / (cfg.gravity * dt)
+            np.multiply(NJ, -lever, out=C[m:])
+            upper_in[m:] = depth - lever * (normals @ self._com_velocity[:2])
+        # Box: joint velocity bounds and position limits over the step.
+        lower_box, upper_box = self._lower_box, self._upper_box
+        joint_velocity_box(
+            qj, self._lower_limit, self._upper_limit, self._velocity_limit, dt, cfg.limit_gain,
+            lower_box[6:], upper_box[6:],
+        )
+        # Solve; relax when infeasible (the com_x target outside the polygon skips the try).
+        target_x = com[0] + dt * b[12]
+        solution: QPSolution | None = None
+        if self._support_x_range[0] <= target_x <= self._support_x_range[1]:
+            solution = self._qp.solve(
+                H, g, A, b, C, self._lower_in, upper_in, lower_box, upper_box
+            )
+        relaxed: tuple[str, ...] = ()
+        if solution is not None and solution.ok:
+            status = "solved"
+            v = solution.x
+        else:
+            relaxed, solution = self._solve_relaxed(H, g)
+            if solution.ok:
+                v = solution.x
+                status = "relaxed"
+            else:
+                v = np.zeros(nv)
+                status = "failed"
+        # The solver meets the bounds to its tolerance; make them exact.
+        vj = v[6:]
+        np.minimum(vj, upper_box[6:], out=vj)
+        np.maximum(vj, lower_box[6:], out=vj)
+        q_next = pin.integrate(model, q, v * dt)
+        if self._zmp:
+            self._com_velocity = Jcom @ v
+        self._q = q_next
+        self._update_kinematics(q_next)
+        return self._result(q_next, v, r, relaxed, status, solution.iterations)
+
+    def _solve_relaxed(self, H: np.ndarray, g: np.ndarray) -> tuple[tuple[str, ...], QPSolution]:
+        """S1 relaxed level by level (RELAXATION_LEVELS) until a level is feasible.
+
+        The com_x equality row becomes the cost term ``w ||(J_com,x qdot - xdot) / L||^2``
+        (w = relaxed_com_x_weight); a dropped inequality row gets a zero row and no bound.
+        """
+        A, b, C = self._A, self._b, self._C
+        Hr, gr, Ar, br, Cr = self._Hr, self._gr, self._Ar, self._br, self._Cr
+        upper = self._upper_in_r
+        # The com_x target, brought into the support polygon's x extent, as a cost row.
+        com_x = self._com[0]
+        x_lo, x_hi = self._support_x_range
+        dt = self._dt
+        reachable = min(max(com_x + b[12] * dt, x_lo), x_hi)
+        row = A[12] * self._com_x_scale
+        target = (reachable - com_x) / dt * self._com_x_scale
+        np.add(H, np.outer(row, row), out=Hr)
+        np.subtract(g, row * target, out=gr)
+        Ar[:] = A
+        Ar[12] = 0.0
+        br[:] = b
+        br[12] = 0.0
+        m = len(self._support_offsets)
+        solution: QPSolution | None = None
+        for level, qp in self._relaxation_levels:
+            Cr[:] = C
+            upper[:] = self._upper_in
+            if "zmp" in level:
+                Cr[m:] = 0.0
+                upper[m:] = np.inf
+            if "support_polygon" in level:
+                Cr[:m] = 0.0
+                upper[:m] = np.inf
+            solution = qp.solve(
+                Hr, gr, Ar, br, Cr, self._lower_in, upper, self._lower_box, self._upper_box
+            )
+            if solution.ok:
+                return level, solution
+        assert solution is not None
+        return (), solution
+
+    def _result(
+        self, q: np.ndarray, v: np.ndarray, r: np.ndarray, relaxed: tuple[str, ...],
+        status: str, iterations: int,
+    ) -> IKResult:
+        placements, com, soles = self._placements, self._com, self._sole_references
+        achieved = np.concatenate((
+            com[:2], placements[0].translation[2:], placements[1].translation,
+            placements[2].translation, q[self.layout.posture_q],
+        ))
+        drift = (
+            math.dist(placements[4].translation, soles[0].translation),
+            math.dist(placements[5].translation, soles[1].translation),
+        )
+        return IKResult(
+            q.copy(), v, self.robot.joint_names, q[self.robot.q_indices], REFERENCE_CHANNELS,
+            r, achieved, relaxed, status, iterations, drift, self._frame_names,
+            tuple(placements),
+        )
