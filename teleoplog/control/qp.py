@@ -11,7 +11,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import proxsuite
+
+from teleoplog.control.proxsuite_backend import proxsuite
 
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _MAX_ITER = proxsuite.proxqp.QPSolverOutput.PROXQP_MAX_ITER_REACHED
