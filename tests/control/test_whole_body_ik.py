@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import smooth_motion, track
+from ik_motions import smooth_motion, track
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.control import IKConfig, WholeBodyIK, achieved_reference
