@@ -68,8 +68,8 @@ class IKResult:
     ``reference`` and ``achieved`` (forward kinematics of ``q``) are on ``channels``
     (REFERENCE_CHANNELS); ``relaxed`` names the constraints that had to be relaxed
     ("com_x", "zmp", "support_polygon"); ``solve_status`` is "solved", "relaxed" or "failed"
-    (then the robot held its configuration). ``task_errors`` and ``frames`` are computed
-    on access.
+    (then the robot held its configuration). ``task_errors`` (with the soles' drift from
+    their placements at reset, ``sole_references``) and ``frames`` are computed on access.
     """
 
     q: np.ndarray
@@ -82,7 +82,7 @@ class IKResult:
     relaxed: tuple[str, ...]
     solve_status: str
     iterations: int
-    sole_drift: tuple[float, float]
+    sole_references: Sequence[pin.SE3]
     frame_names: tuple[str, ...]
     frame_placements: tuple[pin.SE3, ...]
 
@@ -96,7 +96,10 @@ class IKResult:
             "l_hand": float(np.linalg.norm(error[6:9])),
         }
         errors.update(zip(POSTURE_CHANNELS, error[9:].tolist(), strict=True))
-        errors["l_sole"], errors["r_sole"] = self.sole_drift
+        placements = dict(zip(self.frame_names, self.frame_placements, strict=True))
+        for name, reference in zip(("l_sole", "r_sole"), self.sole_references, strict=True):
+            drift = placements[name].translation - reference.translation
+            errors[name] = float(np.sqrt(drift @ drift))
         return errors
 
     @property
@@ -151,6 +154,7 @@ class WholeBodyIK:
             BASE_FRAME, *HAND_TASK_FRAMES, HEAD_FRAME, SOLE_FRAMES["l"], SOLE_FRAMES["r"]
         )
         self._fids = [robot.frame_id(f) for f in self._frame_names]
+        self._posture_q = self.layout.posture_q
         self._channel_maps: dict[tuple[str, ...], np.ndarray] = {}
         nv = model.nv
         self._nv = nv
@@ -158,13 +162,9 @@ class WholeBodyIK:
         self._lower_limit = robot.lower_position_limits[to_model]
         self._upper_limit = robot.upper_position_limits[to_model]
         self._velocity_limit = robot.velocity_limits[to_model]
-        n_cost = len(self.layout.cartesian_channels)
-        self._Jt = np.zeros((n_cost, nv))
-        self._x_now = np.zeros(n_cost)
+        self._Jt = np.zeros((len(self.layout.cartesian_channels), nv))
         self._row_scale = self.layout.cartesian_row_scale[:, None].copy()
         self._diagonal = np.diag(self.layout.diagonal)
-        self._joint_target = self.layout.joint_home.copy()
-        self._joint_feedforward = np.zeros(nv - 6)
         self._zmp = self.config.support_method == "zmp"
         self._A = np.zeros((N_EQUALITIES, nv))
         self._b = np.zeros(N_EQUALITIES)
@@ -231,9 +231,15 @@ class WholeBodyIK:
         """Joint Jacobians, the used frames' placements, CoM and its Jacobian: once per tick."""
         model, data = self._model, self._data
         pin.computeJointJacobians(model, data, q)
-        self._placements = [pin.updateFramePlacement(model, data, f) for f in self._fids]
+        placements = [pin.updateFramePlacement(model, data, f) for f in self._fids]
+        self._placements = placements
         self._Jcom = pin.jacobianCenterOfMass(model, data, True)
-        self._com = data.com[0].copy()
+        com = self._com = data.com[0].copy()
+        # The forward kinematics on REFERENCE_CHANNELS (what the references are compared to).
+        self._achieved = np.concatenate((
+            com[:2], placements[0].translation[2:], placements[1].translation,
+            placements[2].translation, q[self._posture_q],
+        ))
 
     def _canonical(self, values: np.ndarray, channels: Sequence[str], what: str) -> np.ndarray:
         """The values on REFERENCE_CHANNELS (a copy), checked for shape and finiteness."""
@@ -294,31 +300,29 @@ class WholeBodyIK:
         cfg, lay = self.config, self.layout
         model, data, q, nv = self._model, self._data, self._q, self._nv
         Jcom, com, placements, fids = self._Jcom, self._com, self._placements, self._fids
-        # Reference velocities: feed-forward + gain * (position error at the step's start).
+        # Reference velocities of every channel: feed-forward + gain * (error at the step's
+        # start); the channels are com_x, the Cartesian cost rows (1:9), the postures (9:).
         start = r - rdot * dt
         gain = cfg.task_gain / dt
-        # Cartesian terms f_i (hands, waist height, com_y), rows scaled by sqrt(w) / L.
-        Jt, x_now = self._Jt, self._x_now
-        Jt[0:3] = pin.getFrameJacobian(model, data, fids[1], _LWA)[:3]
-        Jt[3:6] = pin.getFrameJacobian(model, data, fids[2], _LWA)[:3]
-        Jt[6] = pin.getFrameJacobian(model, data, fids[0], _LWA)[2]
-        Jt[7] = Jcom[1]
-        x_now[0:3] = placements[1].translation
-        x_now[3:6] = placements[2].translation
-        x_now[6] = placements[0].translation[2]
-        x_now[7] = com[1]
-        cc = lay.cartesian_channels
-        xdot = (rdot[cc] + gain * (start[cc] - x_now)) * lay.cartesian_row_scale
+        desired = start - self._achieved
+        desired *= gain
+        desired += rdot
+        # Cartesian terms f_i (com_y, waist height, hands), rows scaled by sqrt(w) / L.
+        Jt = self._Jt
+        Jt[0] = Jcom[1]
+        Jt[1] = pin.getFrameJacobian(model, data, fids[0], _LWA)[2]
+        Jt[2:5] = pin.getFrameJacobian(model, data, fids[1], _LWA)[:3]
+        Jt[5:8] = pin.getFrameJacobian(model, data, fids[2], _LWA)[:3]
         Jt *= self._row_scale
         H = Jt.T @ Jt
         H += self._diagonal
-        g = xdot @ Jt
+        g = (desired[1:9] * lay.cartesian_row_scale) @ Jt
         # Postural terms g_j: the posture channels; the untracked joints pulled toward home.
-        target, feedforward = self._joint_target, self._joint_feedforward
-        target[lay.posture_slots] = start[lay.posture_channels]
-        feedforward[lay.posture_slots] = rdot[lay.posture_channels]
-        qj = q[7:]
-        g[6:] += lay.joint_weight * (feedforward + gain * (target - qj))
+        joint_velocity = lay.joint_home - q[7:]
+        joint_velocity *= gain
+        joint_velocity[lay.posture_slots] = desired[9:]
+        joint_velocity *= lay.joint_weight
+        g[6:] += joint_velocity
         np.negative(g, out=g)
         # Equalities: both soles held (6D each), com_x.
         A, b = self._A, self._b
@@ -346,7 +350,7 @@ class WholeBodyIK:
         # Box: joint velocity bounds and position limits over the step.
         lower_box, upper_box = self._lower_box, self._upper_box
         joint_velocity_box(
-            qj, self._lower_limit, self._upper_limit, self._velocity_limit, dt, cfg.limit_gain,
+            q[7:], self._lower_limit, self._upper_limit, self._velocity_limit, dt, cfg.limit_gain,
             lower_box[6:], upper_box[6:],
         )
         # Solve; relax when infeasible (the com_x target outside the polygon skips the try).
@@ -424,17 +428,8 @@ class WholeBodyIK:
         self, q: np.ndarray, v: np.ndarray, r: np.ndarray, relaxed: tuple[str, ...],
         status: str, iterations: int,
     ) -> IKResult:
-        placements, com, soles = self._placements, self._com, self._sole_references
-        achieved = np.concatenate((
-            com[:2], placements[0].translation[2:], placements[1].translation,
-            placements[2].translation, q[self.layout.posture_q],
-        ))
-        drift = (
-            math.dist(placements[4].translation, soles[0].translation),
-            math.dist(placements[5].translation, soles[1].translation),
-        )
         return IKResult(
             q.copy(), v, self.robot.joint_names, q[self.robot.q_indices], REFERENCE_CHANNELS,
-            r, achieved, relaxed, status, iterations, drift, self._frame_names,
-            tuple(placements),
+            r, self._achieved, relaxed, status, iterations, self._sole_references,
+            self._frame_names, tuple(self._placements),
         )

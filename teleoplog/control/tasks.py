@@ -27,9 +27,9 @@ POSTURE_WEIGHT_OF: dict[str, str] = {
 """The IKConfig weight of each posture channel's term g_j."""
 
 CARTESIAN_COST_CHANNELS: tuple[str, ...] = (
-    "r_hand_x", "r_hand_y", "r_hand_z", "l_hand_x", "l_hand_y", "l_hand_z", "waist_z", "com_y",
+    "com_y", "waist_z", "r_hand_x", "r_hand_y", "r_hand_z", "l_hand_x", "l_hand_y", "l_hand_z",
 )
-"""The channels of the Cartesian cost rows, in row order (hands, waist height, com_y)."""
+"""The channels of the Cartesian cost rows, in row order: REFERENCE_CHANNELS[1:9]."""
 
 HAND_TASK_FRAMES: tuple[str, ...] = (HAND_FRAMES["r"], HAND_FRAMES["l"])
 WAIST_FRAME = BASE_FRAME
@@ -39,7 +39,8 @@ WAIST_FRAME = BASE_FRAME
 class TaskLayout:
     """Index maps and weights of the cost rows, precomputed once per (robot, config).
 
-    ``cartesian_channels``: positions in REFERENCE_CHANNELS of the 8 Cartesian cost rows;
+    ``cartesian_channels``: positions in REFERENCE_CHANNELS of the 8 Cartesian cost rows
+    (the slice 1:9, and the posture channels are 9:20, which the IK relies on);
     ``cartesian_row_scale``: sqrt(w) / cartesian_scale of each row. Joint-space arrays
     are in the model's joint order (``q[7:]``, ``v[6:]``, see RobotModel.model_order):
     ``joint_weight`` the weight w_j of each joint's postural term (a posture channel's,
@@ -62,12 +63,15 @@ class TaskLayout:
 def build_task_layout(robot: RobotModel, config: IKConfig) -> TaskLayout:
     """The cost's index maps and weights for a robot under a configuration (S1)."""
     channel_position = {c: i for i, c in enumerate(REFERENCE_CHANNELS)}
-    weights = [config.hand_weight] * 6 + [config.waist_height_weight, config.com_y_weight]
+    weights = [config.com_y_weight, config.waist_height_weight] + [config.hand_weight] * 6
     row_scale = np.sqrt(np.array(weights)) / config.cartesian_scale
     slot = {j: i for i, j in enumerate(robot.model_order)}
     joint_weight = np.full(len(slot), config.home_posture_weight)
     for channel in POSTURE_CHANNELS:
         joint_weight[slot[channel]] = getattr(config, POSTURE_WEIGHT_OF[channel])
+    if (REFERENCE_CHANNELS[1:9] != CARTESIAN_COST_CHANNELS
+            or REFERENCE_CHANNELS[9:] != POSTURE_CHANNELS):
+        raise AssertionError("the IK expects REFERENCE_CHANNELS = com_x, cost rows, postures")
     diagonal = np.full(robot.nv, config.damping)
     diagonal[6:] += joint_weight
     return TaskLayout(

@@ -1,0 +1,178 @@
+"""Benchmark of the whole-body IK (S1): time per 100 Hz tick, and pink on the same problem.
+
+One tick = kinematics (joint Jacobians, frames, CoM) + building the QP + proxsuite's
+solve + integration + the result. The peer is pink (PyPI ``pin-pink``) solving the same
+tasks on the same iCub model with proxsuite (through qpsolvers): hands and waist height
+as frame tasks, com_y and com_x (a heavy cost: pink's equality constraints are whole
+tasks), the posture references as one posture task, both soles as hard equality
+constraints, and the velocity and configuration limits. pink has no support polygon
+limit; ours is included in our timing. Run: ``python benchmarks/bench_control.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+
+from teleoplog.channels import REFERENCE_CHANNELS  # noqa: E402
+from teleoplog.control import IKConfig, RobotModel, WholeBodyIK  # noqa: E402
+from teleoplog.home import home_vector  # noqa: E402
+
+DT = 0.01
+MOTION = {
+    "com_x": 0.02, "torso_pitch": 0.3, "waist_z": -0.05, "r_hand_x": 0.15, "l_hand_y": 0.1,
+    "neck_yaw": 0.5, "torso_yaw": 0.3, "r_elbow": 0.3,
+}
+
+
+def reference_motion(ticks: int) -> np.ndarray:
+    """HOME_REFERENCE plus a mixed whole-body motion going out and back every 3 s."""
+    phase = np.sin(np.pi * np.arange(ticks) * DT / 3.0) ** 2
+    reference = np.tile(home_vector(), (ticks, 1))
+    for channel, amount in MOTION.items():
+        reference[:, REFERENCE_CHANNELS.index(channel)] += amount * phase
+    return reference
+
+
+def _median_us(samples: list[float]) -> float:
+    return statistics.median(samples) * 1e6
+
+
+def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
+    """Per-tick times (us) of WholeBodyIK.step, of its QP solve and of its kinematics."""
+    ik = WholeBodyIK(robot, IKConfig())
+    qp_times: list[float] = []
+    solve = ik._qp.solve
+
+    def timed_solve(*args):
+        start = time.perf_counter()
+        solution = solve(*args)
+        qp_times.append(time.perf_counter() - start)
+        return solution
+
+    ik._qp.solve = timed_solve
+    for row in reference[:50]:  # warm-up
+        ik.step(row)
+    qp_times.clear()
+    step_times = []
+    for row in reference:
+        start = time.perf_counter()
+        ik.step(row)
+        step_times.append(time.perf_counter() - start)
+    q = ik.q
+    kinematics = []
+    for _ in range(min(len(reference), 2000)):
+        start = time.perf_counter()
+        ik._update_kinematics(q)
+        kinematics.append(time.perf_counter() - start)
+    return {
+        "step": _median_us(step_times),
+        "step_p90": float(np.percentile(step_times, 90) * 1e6),
+        "qp": _median_us(qp_times),
+        "kinematics": _median_us(kinematics),
+    }
+
+
+def time_pink(robot: RobotModel, reference: np.ndarray) -> float | None:
+    """Median per-tick time (us) of pink on the same tasks, or None if pink is missing."""
+    try:
+        import logging
+
+        import pink
+        import pinocchio as pin
+        from pink.limits import ConfigurationLimit, VelocityLimit
+        from pink.tasks import ComTask, FrameTask, PostureTask
+    except ImportError:
+        return None
+    config = IKConfig()
+    scale = 1.0 / config.cartesian_scale
+    model = robot.model.copy()
+    velocity = np.full(model.nv, 100.0)
+    velocity[robot.v_indices] = robot.velocity_limits
+    model.lowerPositionLimit[robot.q_indices] = robot.lower_position_limits
+    model.upperPositionLimit[robot.q_indices] = robot.upper_position_limits
+    q = robot.home_configuration()
+    configuration = pink.Configuration(model, model.createData(), q)
+    hands = [FrameTask(f, position_cost=np.sqrt(config.hand_weight) * scale,
+                       orientation_cost=0.0) for f in ("r_hand", "l_hand")]
+    waist = FrameTask("root_link", position_cost=[0.0, 0.0, np.sqrt(0.65) * scale],
+                      orientation_cost=0.0)
+    com = ComTask(cost=[10.0 * scale, np.sqrt(config.com_y_weight) * scale, 0.0])
+    posture = PostureTask(cost=np.sqrt(config.torso_weight))
+    feet = [FrameTask(f, position_cost=1.0, orientation_cost=1.0) for f in ("l_sole", "r_sole")]
+    for foot in feet:
+        foot.set_target_from_configuration(configuration)
+    posture.set_target(q)
+    limits = [ConfigurationLimit(model), VelocityLimit(model, velocity)]
+    index = {c: i for i, c in enumerate(REFERENCE_CHANNELS)}
+    targets = [pin.SE3(np.eye(3), np.zeros(3)) for _ in range(3)]
+    logging.getLogger().setLevel(logging.ERROR)  # pink warns at every limit it touches
+    times = []
+    for k, row in enumerate(reference):
+        start = time.perf_counter()
+        for task, target, prefix in ((hands[0], targets[0], "r_hand"),
+                                     (hands[1], targets[1], "l_hand")):
+            target.translation = np.array([row[index[f"{prefix}_{a}"]] for a in "xyz"])
+            task.set_target(target)
+        targets[2].translation = np.array([0.0, 0.0, row[index["waist_z"]]])
+        waist.set_target(targets[2])
+        com.set_target(np.array([row[index["com_x"]], row[index["com_y"]], 0.0]))
+        posture_target = q.copy()
+        for channel in REFERENCE_CHANNELS[9:]:
+            posture_target[robot.q_index[channel]] = row[index[channel]]
+        posture.set_target(posture_target)
+        velocity_command = pink.solve_ik(
+            configuration, [*hands, waist, com, posture], DT, solver="proxqp",
+            damping=config.damping, limits=limits, constraints=feet, safety_break=False,
+        )
+        q = configuration.integrate(velocity_command, DT)
+        configuration.update(q)
+        if k >= 50:
+            times.append(time.perf_counter() - start)
+    return _median_us(times)
+
+
+def run(quick: bool) -> list[dict]:
+    """Per-tick times of the IK on one core; pink's time and the speed ratio."""
+    affinity = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
+    if affinity:
+        os.sched_setaffinity(0, {min(affinity)})
+    try:
+        robot = RobotModel()
+        reference = reference_motion(400 if quick else 3000)
+        ours = time_ours(robot, reference)
+        peer = time_pink(robot, reference[: 200 if quick else 1000])
+    finally:
+        if affinity:
+            os.sched_setaffinity(0, affinity)
+    peer_name = "pink (pin-pink) solve_ik, proxqp via qpsolvers"
+    speedup = None if peer is None else peer / ours["step"]
+    results = [
+        {"name": "ik_tick_median", "value": ours["step"], "unit": "us",
+         "peer": peer_name if peer is not None else None, "speedup": speedup},
+        {"name": "ik_tick_p90", "value": ours["step_p90"], "unit": "us",
+         "peer": None, "speedup": None},
+        {"name": "ik_qp_solve_median", "value": ours["qp"], "unit": "us",
+         "peer": None, "speedup": None},
+        {"name": "ik_kinematics_median", "value": ours["kinematics"], "unit": "us",
+         "peer": None, "speedup": None},
+        {"name": "ik_ticks_per_second", "value": 1e6 / ours["step"], "unit": "1/s",
+         "peer": None, "speedup": None},
+    ]
+    if peer is not None:
+        results.append({"name": "pink_tick_median", "value": peer, "unit": "us",
+                        "peer": None, "speedup": None})
+    return results
+
+
+if __name__ == "__main__":
+    for row in run(quick="--quick" in sys.argv):
+        speedup = "" if row["speedup"] is None else f"  (x{row['speedup']:.1f} vs {row['peer']})"
+        print(f"{row['name']:24s} {row['value']:10.1f} {row['unit']}{speedup}")
