@@ -1,0 +1,265 @@
+"""MCAP reader: topics, metadata, attachments, messages by topic and time range.
+
+The file is read in one sequential pass, which also serves files that were never
+finished (a crash, SIGKILL): everything up to the last whole record is kept and a
+:class:`TruncatedLogWarning` says how much was recovered.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import struct
+import warnings
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import lz4.frame
+import numpy as np
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.records import Attachment, Channel, Metadata, Schema
+
+from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
+from teleoplog.log import types as t
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_MESSAGE_PREFIX = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
+_CHUNK_PREFIX = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed crc
+_PARSED_RECORDS = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.METADATA: Metadata,
+                   Opcode.ATTACHMENT: Attachment}
+
+
+class TruncatedLogWarning(UserWarning):
+    """A log was not finished; what was whole has been read."""
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    """A topic of a log: its message type and count."""
+
+    name: str
+    type: str
+    count: int
+
+
+@dataclass
+class _TopicData:
+    typename: str
+    log_times: list[int]
+    payloads: list[bytes]
+
+
+class LogReader:
+    """Read a teleoplog (or any ROS 2 CDR) MCAP log."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if self.path.is_dir():
+            raise LogFormatError(f"{self.path} is a folder, not an MCAP file")
+        try:
+            data = self.path.read_bytes()
+        except FileNotFoundError:
+            raise LogFormatError(f"no such file: {self.path}") from None
+        self._schemas: dict[int, Schema] = {}
+        self._channels: dict[int, Channel] = {}
+        self._topics: dict[str, _TopicData] = {}
+        self._by_channel: dict[int, _TopicData] = {}
+        self._metadata: dict[str, dict[str, str]] = {}
+        self._attachments: list[Attachment] = []
+        self.recovered = False
+        self.recovery_note: str | None = None
+        self._read_all(data)
+
+    def _read_all(self, data: bytes) -> None:
+        """One pass over the records; index records are skipped, chunks parsed lazily."""
+        if len(data) < len(MCAP_MAGIC) or data[: len(MCAP_MAGIC)] != MCAP_MAGIC:
+            raise LogFormatError(f"{self.path} is not an MCAP file")
+        offset, size = len(MCAP_MAGIC), len(data)
+        try:
+            while True:
+                if offset + 9 > size:
+                    raise EOFError("record header cut short")
+                opcode = data[offset]
+                (length,) = struct.unpack_from("<Q", data, offset + 1)
+                start, offset = offset + 9, offset + 9 + length
+                if offset > size:
+                    raise EOFError("record cut short")
+                if opcode == Opcode.CHUNK:
+                    self._read_chunk(data, start)
+                elif opcode == Opcode.MESSAGE:
+                    channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(data, start)
+                    self._add_message(channel_id, log_time,
+                                      data[start + _MESSAGE_PREFIX.size:offset])
+                elif opcode in _PARSED_RECORDS:
+                    record = _PARSED_RECORDS[opcode].read(
+                        ReadDataStream(io.BytesIO(data[start:offset])))
+                    self._keep(record)
+                if opcode == Opcode.FOOTER:
+                    return
+        except (McapError, EOFError, ValueError, KeyError, struct.error,
+                zstandard.ZstdError, RuntimeError) as error:
+            self._note_truncation(error, size)
+
+    def _keep(self, record: object) -> None:
+        if isinstance(record, Schema):
+            self._schemas[record.id] = record
+        elif isinstance(record, Channel):
+            self._channels[record.id] = record
+        elif isinstance(record, Metadata):
+            self._metadata[record.name] = dict(record.metadata)
+        elif isinstance(record, Attachment):
+            self._attachments.append(record)
+
+    def _note_truncation(self, error: Exception | None, size: int) -> None:
+        count = sum(len(d.log_times) for d in self._topics.values())
+        self.recovered = True
+        reason = f" ({type(error).__name__})" if error is not None else ""
+        self.recovery_note = (
+            f"{self.path.name} was not finished{reason}: recovered {count} messages "
+            f"on {len(self._topics)} topics from {size} bytes"
+        )
+        warnings.warn(self.recovery_note, TruncatedLogWarning, stacklevel=3)
+
+    def _read_chunk(self, data: bytes, start: int) -> None:
+        """Parse a chunk's records; messages without building a record object each."""
+        _, _, uncompressed_size, _ = _CHUNK_PREFIX.unpack_from(data, start)
+        at = start + _CHUNK_PREFIX.size
+        (name_length,) = struct.unpack_from("<I", data, at)
+        compression = data[at + 4:at + 4 + name_length].decode()
+        at += 4 + name_length
+        (records_length,) = struct.unpack_from("<Q", data, at)
+        compressed = data[at + 8:at + 8 + records_length]
+        if compression == "zstd":
+            body = zstandard.ZstdDecompressor().decompress(
+                compressed, max_output_size=uncompressed_size)
+        elif compression == "lz4":
+            body = lz4.frame.decompress(compressed)
+        elif compression == "":
+            body = compressed
+        else:
+            raise LogFormatError(f"{self.path}: unsupported chunk compression {compression!r}")
+        offset, end_of_chunk = 0, len(body)
+        while offset < end_of_chunk:
+            opcode = body[offset]
+            (length,) = struct.unpack_from("<Q", body, offset + 1)
+            start, offset = offset + 9, offset + 9 + length
+            if offset > end_of_chunk:
+                raise EOFError("a chunk record runs past the chunk")
+            if opcode == Opcode.MESSAGE:
+                channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(body, start)
+                self._add_message(channel_id, log_time, body[start + _MESSAGE_PREFIX.size:offset])
+            elif opcode in _PARSED_RECORDS:
+                self._keep(_PARSED_RECORDS[opcode].read(
+                    ReadDataStream(io.BytesIO(body[start:offset]))))
+
+    def _add_message(self, channel_id: int, log_time: int, payload: bytes) -> None:
+        topic = self._by_channel.get(channel_id)
+        if topic is None:
+            channel = self._channels.get(channel_id)
+            if channel is None:
+                raise LogFormatError(f"{self.path}: message on unknown channel {channel_id}")
+            topic = self._topics.get(channel.topic)
+            if topic is None:
+                schema = self._schemas.get(channel.schema_id)
+                typename = schema.name if schema is not None else ""
+                topic = self._topics[channel.topic] = _TopicData(typename, [], [])
+            self._by_channel[channel_id] = topic
+        topic.log_times.append(log_time)
+        topic.payloads.append(payload)
+
+    # -- summary -------------------------------------------------------------------
+    def topics(self) -> dict[str, TopicInfo]:
+        """Every topic with messages, by name."""
+        return {
+            name: TopicInfo(name, d.typename, len(d.log_times))
+            for name, d in sorted(self._topics.items())
+        }
+
+    def has_topic(self, topic: str) -> bool:
+        """True if the log has messages on ``topic``."""
+        return topic in self._topics
+
+    def metadata(self) -> dict[str, dict[str, str]]:
+        """Metadata records, by name (values are strings, some JSON)."""
+        return dict(self._metadata)
+
+    def metadata_value(self, name: str, key: str, default: Any = None) -> Any:
+        """One metadata value, JSON-decoded when it is JSON."""
+        raw = self._metadata.get(name, {}).get(key)
+        if raw is None:
+            return default
+        try:
+            return json.loads(raw)
+        except json.JSONDecodeError:
+            return raw
+
+    def attachments(self) -> list[Attachment]:
+        """Attachment records in file order."""
+        return list(self._attachments)
+
+    def time_range_ns(self) -> tuple[int, int] | None:
+        """First and last log time over all topics, or None for an empty log."""
+        times = [d.log_times for d in self._topics.values() if d.log_times]
+        if not times:
+            return None
+        return min(min(ts) for ts in times), max(max(ts) for ts in times)
+
+    # -- messages ------------------------------------------------------------------
+    def _topic(self, topic: str) -> _TopicData:
+        data = self._topics.get(topic)
+        if data is None:
+            known = ", ".join(sorted(self._topics)) or "none"
+            raise TopicNotFoundError(f"{self.path.name} has no topic {topic!r} (topics: {known})")
+        return data
+
+    def topic_type(self, topic: str) -> str:
+        """The message type name of a topic."""
+        return self._topic(topic).typename
+
+    def raw(self, topic: str) -> tuple[np.ndarray, list[bytes]]:
+        """Log times (int64 ns, sorted) and CDR payloads of one topic."""
+        data = self._topic(topic)
+        times = np.asarray(data.log_times, dtype=np.int64)
+        if times.size > 1 and np.any(np.diff(times) < 0):
+            order = np.argsort(times, kind="stable")
+            return times[order], [data.payloads[i] for i in order]
+        return times, data.payloads
+
+    def messages(
+        self,
+        topics: Iterable[str] | None = None,
+        start_ns: int | None = None,
+        end_ns: int | None = None,
+    ) -> Iterator[tuple[str, int, Any]]:
+        """Decoded messages ``(topic, log_time_ns, message)`` in log-time order."""
+        names = list(self._topics) if topics is None else list(topics)
+        rows: list[tuple[int, int, str, bytes]] = []
+        for order, name in enumerate(names):
+            times, payloads = self.raw(name)
+            for log_time, payload in zip(times.tolist(), payloads, strict=True):
+                if start_ns is not None and log_time < start_ns:
+                    continue
+                if end_ns is not None and log_time > end_ns:
+                    continue
+                rows.append((log_time, order, name, payload))
+        rows.sort(key=lambda row: (row[0], row[1]))
+        for log_time, _, name, payload in rows:
+            yield name, log_time, self.decode(name, payload)
+
+    def decode(self, topic: str, payload: bytes) -> Any:
+        """Decode one payload of ``topic`` with its schema's type."""
+        typename = self._topic(topic).typename
+        if not typename:
+            raise SchemaError(f"topic {topic!r} has no schema")
+        return t.deserialize(payload, typename)
+
+    def columns(self, topic: str, field: str | None = None):
+        """The topic as columns: see :func:`teleoplog.log.columnar.read_columns`."""
+        from teleoplog.log.columnar import read_columns
+
+        return read_columns(self, topic, field)

@@ -1,0 +1,167 @@
+"""MCAP writer: profile ``ros2``, CDR messages, ``ros2msg`` schemas, zstd chunks.
+
+The file is written to ``<name>.partial`` beside the target and renamed into place by
+:meth:`LogWriter.close`, so a crash never leaves a half file that looks whole; the
+partial file is still readable (see :mod:`teleoplog.log.reader`) up to its last chunk.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+from teleoplog import __version__
+from teleoplog.log import messages as m
+from teleoplog.log import types as t
+
+LIBRARY = f"teleoplog {__version__}"
+DEFAULT_CHUNK_SIZE = 1024 * 1024
+PARTIAL_SUFFIX = ".partial"
+
+
+def partial_path(path: Path) -> Path:
+    """Where a log is written before it is complete."""
+    return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+def metadata_strings(values: Mapping[str, Any]) -> dict[str, str]:
+    """MCAP metadata holds strings: keep str values, JSON-encode the rest (sorted keys)."""
+    return {
+        str(k): v if isinstance(v, str) else json.dumps(v, sort_keys=True, default=str)
+        for k, v in values.items()
+    }
+
+
+class LogWriter:
+    """Write a teleoplog MCAP log; use as a context manager.
+
+    On a clean exit the partial file is renamed to ``path``; on an exception it is
+    removed unless ``keep_partial=True`` (live recordings keep what they captured).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        metadata: Mapping[str, Mapping[str, Any]] | None = None,
+        keep_partial: bool = False,
+    ) -> None:
+        self.path = Path(path)
+        self.partial = partial_path(self.path)
+        self.keep_partial = keep_partial
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._stream: IO[bytes] = open(self.partial, "wb")  # noqa: SIM115 - closed in close()
+        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._writer.start(profile="ros2", library=LIBRARY)
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._sequence: dict[str, int] = {}
+        self._closed = False
+        self.message_count = 0
+        for name, values in (metadata or {}).items():
+            self.add_metadata(name, values)
+
+    # -- records -------------------------------------------------------------------
+    def _channel(self, topic: str, typename: str) -> int:
+        channel_id = self._channels.get(topic)
+        if channel_id is not None:
+            return channel_id
+        schema_id = self._schemas.get(typename)
+        if schema_id is None:
+            schema_id = self._writer.register_schema(
+                name=typename, encoding="ros2msg", data=t.message_definition(typename)
+            )
+            self._schemas[typename] = schema_id
+        channel_id = self._writer.register_channel(
+            topic=topic, message_encoding="cdr", schema_id=schema_id
+        )
+        self._channels[topic] = channel_id
+        self._sequence[topic] = 0
+        return channel_id
+
+    def write(self, topic: str, typename: str, message: Any, log_time_ns: int,
+              publish_time_ns: int | None = None) -> None:
+        """Serialize a rosbags message and append it to ``topic``."""
+        channel_id = self._channel(topic, typename)
+        self._writer.add_message(
+            channel_id=channel_id,
+            log_time=int(log_time_ns),
+            publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
+            data=t.serialize(message, typename),
+            sequence=self._sequence[topic],
+        )
+        self._sequence[topic] += 1
+        self.message_count += 1
+
+    def write_reference(self, topic: str, stamp_ns: int, names: Sequence[str],
+                        values: np.ndarray, log_time_ns: int | None = None) -> None:
+        """A teleoplog_msgs/ReferenceVector; log time defaults to the stamp."""
+        message = m.reference_vector(stamp_ns, names, values)
+        log_time = stamp_ns if log_time_ns is None else log_time_ns
+        self.write(topic, t.REFERENCE_VECTOR, message, log_time)
+
+    def write_joint_state(self, topic: str, stamp_ns: int, names: Sequence[str],
+                          position: np.ndarray, velocity: np.ndarray | None = None,
+                          log_time_ns: int | None = None) -> None:
+        """A sensor_msgs/JointState; log time defaults to the stamp."""
+        message = m.joint_state(stamp_ns, names, position, velocity)
+        log_time = stamp_ns if log_time_ns is None else log_time_ns
+        self.write(topic, t.JOINT_STATE, message, log_time)
+
+    def write_packet(self, topic: str, seq: int, send_ns: int, receive_ns: int,
+                     names: Sequence[str], values: np.ndarray) -> None:
+        """A teleoplog_msgs/Packet, logged at its receive time."""
+        self.write(topic, t.PACKET, m.packet(seq, send_ns, receive_ns, names, values), receive_ns)
+
+    def add_metadata(self, name: str, values: Mapping[str, Any]) -> None:
+        """A metadata record (non-string values are stored as JSON)."""
+        self._writer.add_metadata(name, metadata_strings(values))
+
+    def add_attachment(self, name: str, media_type: str, data: bytes, time_ns: int = 0) -> None:
+        """An attachment (e.g. the model file a replay used)."""
+        self._writer.add_attachment(create_time=time_ns, log_time=time_ns, name=name,
+                                    media_type=media_type, data=data)
+
+    def flush(self) -> None:
+        """Close the chunk in progress and flush it to disk (bounds what a crash loses)."""
+        self._writer.flush()
+        os.fsync(self._stream.fileno())
+
+    # -- life cycle ----------------------------------------------------------------
+    def close(self) -> Path:
+        """Finish the file (summary, footer) and rename it into place."""
+        if not self._closed:
+            self._writer.finish()
+            self._stream.close()
+            os.replace(self.partial, self.path)
+            self._closed = True
+        return self.path
+
+    def abort(self) -> None:
+        """Stop writing; remove the partial file unless ``keep_partial``."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            if self.keep_partial:
+                self._writer.flush()
+        finally:
+            self._stream.close()
+            if not self.keep_partial:
+                self.partial.unlink(missing_ok=True)
+
+    def __enter__(self) -> LogWriter:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
