@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import pkgutil
 import sys
+import warnings
 
 import click
 
@@ -45,7 +46,12 @@ def _register_commands() -> None:
             cli.add_command(command)
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    click.echo(f"teleoplog: warning: {message}", err=True)
+
+
 _register_commands()
+warnings.showwarning = _one_line_warning
 
 
 def main() -> None:

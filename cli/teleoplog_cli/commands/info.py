@@ -1,0 +1,30 @@
+"""`teleoplog info`: what a log or a folder of logs holds."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from teleoplog.data.demo_logs import find_logs
+from teleoplog.log.summary import format_summary, summarize
+
+
+@click.command()
+@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object per file.")
+def info(paths: tuple[Path, ...], as_json: bool) -> None:
+    """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders)."""
+    summaries = [summarize(p) for p in find_logs(paths)]
+    if as_json:
+        click.echo(json.dumps(summaries, indent=2))
+        return
+    for summary in summaries:
+        click.echo(format_summary(summary))
+    if len(summaries) > 1:
+        total = sum(s["duration_s"] for s in summaries)
+        click.echo(f"{len(summaries)} logs, {total:.1f} s in all")
+
+
+COMMANDS = [info]

@@ -1,0 +1,1 @@
+"""Demonstrations: the synthetic generator of the paper's datasets, importers, loaders."""

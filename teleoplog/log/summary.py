@@ -1,0 +1,48 @@
+"""What a log holds: topics, types, counts, rates, duration, metadata (for `info`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from teleoplog.log.reader import LogReader
+from teleoplog.timebase import NS_PER_S
+
+
+def summarize(path: Path) -> dict[str, Any]:
+    """A JSON-ready summary of one log."""
+    reader = LogReader(path)
+    time_range = reader.time_range_ns()
+    duration = (time_range[1] - time_range[0]) / NS_PER_S if time_range else 0.0
+    topics: dict[str, dict[str, Any]] = {}
+    for name, info in reader.topics().items():
+        times, _ = reader.raw(name)
+        span = (times[-1] - times[0]) / NS_PER_S if len(times) > 1 else 0.0
+        rate = (len(times) - 1) / span if span > 0 else None
+        topics[name] = {"type": info.type, "count": info.count,
+                        "rate_hz": round(rate, 3) if rate else None}
+    metadata = {name: {k: reader.metadata_value(name, k) for k in values}
+                for name, values in reader.metadata().items()}
+    return {
+        "path": str(path),
+        "topics": topics,
+        "duration_s": round(duration, 6),
+        "start_ns": time_range[0] if time_range else None,
+        "metadata": metadata,
+        "attachments": [a.name for a in reader.attachments()],
+        "complete": not reader.recovered,
+    }
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """Human-readable lines for one summary."""
+    lines = [f"{summary['path']}  ({summary['duration_s']:.2f} s"
+             + ("" if summary["complete"] else ", NOT FINISHED: recovered") + ")"]
+    for name, topic in summary["topics"].items():
+        rate = f"{topic['rate_hz']:.1f} Hz" if topic["rate_hz"] else "-"
+        lines.append(f"  {name:<28} {topic['type']:<38} {topic['count']:>7}  {rate}")
+    demo = summary["metadata"].get("demonstration")
+    if demo:
+        keys = ("dataset", "task", "split", "repetition")
+        lines.append("  " + "  ".join(f"{k}={demo[k]}" for k in keys if k in demo))
+    return "\n".join(lines)
