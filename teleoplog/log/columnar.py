@@ -85,6 +85,33 @@ _SCALAR_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 
 
+def _read_tf_topic(reader: LogReader, topic: str, log_times: np.ndarray,
+                   payloads: list[bytes]) -> Columns:
+    """TFMessage as columns ``<child>.x .. <child>.qw``, one row per message.
+
+    Every message must carry the same child frames in the same order (what teleoplog
+    writes); the stamp is the first transform's.
+    """
+    axes = ("x", "y", "z", "qx", "qy", "qz", "qw")
+    rows, stamps, names = [], [], None
+    for i, payload in enumerate(payloads):
+        msg = reader.decode(topic, payload)
+        children = tuple(tf.child_frame_id for tf in msg.transforms)
+        if names is None:
+            names = children
+        elif children != names:
+            raise LogFormatError(f"topic {topic!r}: the set of frames changes at message {i}")
+        row = []
+        for tf in msg.transforms:
+            tr, rot = tf.transform.translation, tf.transform.rotation
+            row.extend((tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w))
+        rows.append(row)
+        stamps.append(stamp_to_ns(msg.transforms[0].header.stamp) if msg.transforms else 0)
+    columns = tuple(f"{child}.{axis}" for child in (names or ()) for axis in axes)
+    values = np.array(rows, dtype=np.float64).reshape(len(rows), len(columns))
+    return Columns(np.array(stamps, dtype=np.int64), values, columns, log_times)
+
+
 def _get(msg: Any, dotted: str) -> Any:
     for part in dotted.split("."):
         msg = getattr(msg, part)
@@ -106,6 +133,8 @@ def read_columns(reader: LogReader, topic: str, field: str | None = None) -> Col
     if field in _ARRAY_SPECS.get(typename, {}):
         return _read_array_topic(reader, topic, typename, _ARRAY_SPECS[typename][field],
                                  log_times, payloads)
+    if typename == t.TF_MESSAGE and field in (None, "transforms"):
+        return _read_tf_topic(reader, topic, log_times, payloads)
     if field in _SCALAR_FIELDS.get(typename, {}):
         return _read_scalar_topic(reader, topic, _SCALAR_FIELDS[typename][field],
                                   log_times, payloads)
@@ -220,3 +249,16 @@ def _read_array_topic(reader: LogReader, topic: str, typename: str, spec: _Array
         stamps[i] = stamp_to_ns(msg.header.stamp)
         values[i] = getattr(msg, spec.array_field)
     return Columns(stamps, values, names, log_times)
+
+
+def numeric_fields(typename: str) -> tuple[str, ...]:
+    """The fields of a message type that :func:`read_columns` can read, default first."""
+    fields = list(_ARRAY_SPECS.get(typename, {}))
+    default = _DEFAULT_FIELD.get(typename)
+    if default in fields:
+        fields.remove(default)
+        fields.insert(0, default)
+    fields += [f for f in _SCALAR_FIELDS.get(typename, {}) if f not in fields]
+    if typename == t.TF_MESSAGE:
+        fields.append("transforms")
+    return tuple(fields)

@@ -1,0 +1,1 @@
+"""Analysis of logs: diff, metrics, the paper's tables."""
