@@ -1,0 +1,130 @@
+"""Run one job per log over a folder: a local process pool, or a Dask cluster.
+
+A job turns an input log into an output file. Jobs whose output is already complete
+(the file exists: outputs are renamed into place only when whole) are skipped unless
+``force``; one failing job is reported and does not stop the others.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import traceback
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from teleoplog.errors import ConfigError, TeleoplogError
+
+
+@dataclass(frozen=True)
+class Job:
+    """One unit of batch work: ``function(source, target, options)``."""
+
+    source: Path
+    target: Path
+    options: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class JobResult:
+    """What became of one job."""
+
+    job: Job
+    status: str  # "done" | "skipped" | "failed"
+    message: str = ""
+    value: Any = None
+
+
+def _run_one(function: Callable[[Path, Path, dict[str, Any]], Any], job: Job) -> JobResult:
+    """Run a job, turning any error into a failed result (never raising)."""
+    try:
+        return JobResult(job, "done", value=function(job.source, job.target, job.options))
+    except TeleoplogError as error:
+        return JobResult(job, "failed", str(error))
+    except Exception as error:  # a bug: keep the last frame so it can be found
+        where = traceback.extract_tb(error.__traceback__)[-1]
+        return JobResult(job, "failed", f"{type(error).__name__}: {error} "
+                                        f"({Path(where.filename).name}:{where.lineno})")
+
+
+def plan_jobs(sources: Sequence[Path], roots: Sequence[Path], out_dir: Path,
+              options: dict[str, Any], suffix: str = ".mcap") -> list[Job]:
+    """One job per source; the target keeps the source's path below its root folder."""
+    jobs = []
+    for source in sources:
+        root = next((r for r in roots if r.is_dir() and source.is_relative_to(r)), None)
+        relative = source.relative_to(root) if root is not None else Path(source.name)
+        target = (out_dir / relative).with_suffix(suffix)
+        if not target.resolve().is_relative_to(out_dir.resolve()):
+            raise ConfigError(f"output for {source} would leave the output folder")
+        jobs.append(Job(source, target, options))
+    targets = [j.target for j in jobs]
+    if len(set(targets)) != len(targets):
+        raise ConfigError("two inputs map to the same output file; give distinct folders")
+    return jobs
+
+
+def run_jobs(
+    function: Callable[[Path, Path, dict[str, Any]], Any],
+    jobs: Iterable[Job],
+    workers: int = 1,
+    scheduler: str | None = None,
+    force: bool = False,
+    on_result: Callable[[JobResult], None] | None = None,
+) -> list[JobResult]:
+    """Run ``function`` over ``jobs``; results in job order.
+
+    ``workers`` > 1 uses a local process pool; ``scheduler`` (an address such as
+    ``tcp://host:8786``, or a ``distributed.Client``) runs on a Dask cluster.
+    """
+    if workers < 1:
+        raise ConfigError(f"--workers must be at least 1 (got {workers})")
+    jobs = list(jobs)
+    results: dict[int, JobResult] = {}
+    todo = []
+    for index, job in enumerate(jobs):
+        if job.target.exists() and not force:
+            results[index] = JobResult(job, "skipped", "output already complete")
+            if on_result:
+                on_result(results[index])
+        else:
+            todo.append(index)
+
+    def record(index: int, result: JobResult) -> None:
+        results[index] = result
+        if on_result:
+            on_result(result)
+
+    if scheduler is not None:
+        _run_on_dask(function, jobs, todo, scheduler, record)
+    elif workers == 1 or len(todo) <= 1:
+        for index in todo:
+            record(index, _run_one(function, jobs[index]))
+    else:
+        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_run_one, function, jobs[i]): i for i in todo}
+            for future in cf.as_completed(futures):
+                record(futures[future], future.result())
+    return [results[i] for i in range(len(jobs))]
+
+
+def _run_on_dask(function, jobs: list[Job], todo: list[int], scheduler: Any,
+                 record: Callable[[int, JobResult], None]) -> None:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise ConfigError("--scheduler needs the 'cluster' extra: "
+                          "pip install 'teleoplog[cluster]'") from None
+    own_client = isinstance(scheduler, str)
+    try:
+        client = Client(scheduler, timeout=10) if own_client else scheduler
+    except (OSError, TimeoutError) as error:
+        raise ConfigError(f"cannot reach the Dask scheduler {scheduler}: {error}") from None
+    try:
+        futures = {client.submit(_run_one, function, jobs[i], pure=False): i for i in todo}
+        for future in as_completed(futures):
+            record(futures[future], future.result())
+    finally:
+        if own_client:
+            client.close()

@@ -1,0 +1,88 @@
+"""Replay one operator log into an annotated output log: the library's main call."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplog.analysis.metrics import rms_by_channel, tracking_rms
+from teleoplog.errors import ConfigError
+from teleoplog.log.topics import OPERATOR_REFERENCE
+from teleoplog.predictors import PredictorConfig, make_predictor
+from teleoplog.provenance import provenance
+from teleoplog.replay.config import ReplayConfig
+from teleoplog.replay.loop import ReplayResult, run_replay
+from teleoplog.replay.output import write_replay
+from teleoplog.replay.robot_side import make_robot_side
+from teleoplog.replay.stream import read_operator_stream
+from teleoplog.timebase import NS_PER_S
+
+
+def load_model(model_path: Path | None, predictor: str):
+    """The ProMP model a predictor needs (None for the baselines without a model)."""
+    if model_path is None:
+        if predictor == "promp":
+            raise ConfigError("the promp predictor needs --model (train one with "
+                              "`teleoplog train`)")
+        return None
+    from teleoplog.promp.model import ProMPModel
+
+    return ProMPModel.load(model_path)
+
+
+def summarize_result(result: ReplayResult) -> dict[str, Any]:
+    """Figures of a replay: feedback RMS per channel (Table S2), modes, network counts."""
+    ideal = result.ideal
+    rms = tracking_rms(ideal.stamps_ns, ideal.values, result.feedback_ns, result.feedback)
+    modes = result.ticks.modes
+    tasks = [t for t in result.ticks.tasks if t]
+    stats = result.receiver_stats
+    return {
+        "ticks": len(result.ticks.tick_ns),
+        "feedback_rms": rms_by_channel(rms, result.channels),
+        "task": max(set(tasks), key=tasks.count) if tasks else None,
+        "final_task": tasks[-1] if tasks else None,
+        "modes": {m: modes.count(m) for m in sorted(set(modes))},
+        "packets": {"sent": int(result.deliveries.n_sent), "lost": int(result.deliveries.n_lost),
+                    "duplicates": int(result.deliveries.n_duplicates),
+                    "reordered": int(stats.reordered), "late": int(stats.late)},
+        "tau_f_mean_s": float(np.mean(result.deliveries.delay_ns) / NS_PER_S)
+        if len(result.deliveries) else None,
+        "feedback_drop_rate": float(result.playout.drop_rate),
+        "relaxed_ticks": sum(1 for r in result.ticks.relaxed if r),
+    }
+
+
+def replay_log(
+    source: Path,
+    out: Path | None,
+    model_path: Path | None,
+    config: ReplayConfig,
+    progress: Callable[[int, int], None] | None = None,
+    topic: str = OPERATOR_REFERENCE,
+) -> tuple[ReplayResult, dict[str, Any]]:
+    """Replay ``source`` under ``config``; write the annotated log to ``out`` if given."""
+    model = load_model(model_path, config.predictor)
+    stream = read_operator_stream(source, topic)
+    channels = tuple(model.channels) if model is not None else stream.channels
+    predictor_config = PredictorConfig(**config.predictor_options)
+    predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
+    robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model)
+    result = run_replay(stream, predictor, robot, config, progress)
+    summary = summarize_result(result)
+    if out is not None:
+        inputs = [source] + ([model_path] if model_path is not None else [])
+        record = provenance("replay", config.to_dict(), inputs, config.seed)
+        write_replay(result, out, record, summary)
+    return result, summary
+
+
+def replay_job(source: Path, target: Path, options: dict[str, Any]) -> dict[str, Any]:
+    """A batch job: ``options`` holds ``model`` (path or None) and ``config`` (a dict)."""
+    model = options.get("model")
+    config = ReplayConfig(**options.get("config", {}))
+    _, summary = replay_log(source, target, Path(model) if model else None, config)
+    return summary

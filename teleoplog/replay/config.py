@@ -1,0 +1,75 @@
+"""Configuration of one replay; the defaults are the paper's setting (Table S2).
+
+Forward delay tau_f ~ N(750 ms, 100 ms) per packet, backward delay tau_b = 750 ms with
+no jitter and a jitter buffer of length 0 (S6-S10): a mean round trip of 1.5 s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from teleoplog.errors import ConfigError
+
+PREDICTORS = ("promp", "delayed", "constant-velocity")
+ROBOT_SIDES = ("kinematic", "simulated")
+PAPER_FORWARD_DELAY = "paper:tau_fd=0.75"
+"""Table S2 / S6: tau_f = 750 ms + N(0, 2/15 x 750 ms = 100 ms)."""
+PAPER_BACKWARD_DELAY_S = 0.75
+"""Table S2 / S9: the backward delay equals the deterministic forward delay."""
+
+
+@dataclass(frozen=True)
+class ReplayConfig:
+    """Everything that decides a replay's output (with the input, the model and the seed)."""
+
+    forward_delay: str = PAPER_FORWARD_DELAY
+    forward_loss: str | None = None
+    forward_duplicate: str | None = None
+    delays_from: str | None = None
+    """A robot-side log (or CSV of delays) whose recorded delays replace forward_delay."""
+    backward_delay_s: float = PAPER_BACKWARD_DELAY_S
+    backward_delay_model: str | None = None
+    """A delay-model spec for a jittery backward channel (S4), replacing the constant
+    backward_delay_s (None: constant, no jitter, as in S10)."""
+    jitter_buffer_s: float = 0.0
+    adaptive_buffer: bool = False
+    predictor: str = "promp"
+    ik: bool = True
+    robot_side: str = "kinematic"
+    controller_rate_hz: float = 50.0
+    """The compensation sends references to the controller at 50 Hz (Appendix III-A)."""
+    tick_rate_hz: float = 100.0
+    tail_s: float = 0.5
+    """Ticks run until every packet has arrived and been seen back, plus this."""
+    robot_model: str = "iCubGazeboV2_7"
+    seed: int = 0
+    predictor_options: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.predictor not in PREDICTORS:
+            raise ConfigError(f"unknown predictor {self.predictor!r} "
+                              f"(choose from {', '.join(PREDICTORS)})")
+        if self.robot_side not in ROBOT_SIDES:
+            raise ConfigError(f"unknown robot side {self.robot_side!r} "
+                              f"(choose from {', '.join(ROBOT_SIDES)})")
+        if self.robot_side == "simulated" and not self.ik:
+            raise ConfigError("the simulated robot side needs the IK (drop --no-ik)")
+        for name in ("backward_delay_s", "jitter_buffer_s", "tail_s"):
+            value = getattr(self, name)
+            if not (value >= 0 and value < 3600):
+                raise ConfigError(f"{name.replace('_s', '').replace('_', ' ')} must be "
+                                  f"between 0 and 3600 s, got {value}")
+        if not self.tick_rate_hz > 0 or not self.controller_rate_hz > 0:
+            raise ConfigError("rates must be positive")
+        if self.tick_rate_hz % self.controller_rate_hz:
+            raise ConfigError("the tick rate must be a multiple of the controller rate")
+
+    @property
+    def controller_every(self) -> int:
+        """Ticks between two sends to the controller."""
+        return int(round(self.tick_rate_hz / self.controller_rate_hz))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for the provenance record."""
+        return asdict(self)

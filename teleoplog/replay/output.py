@@ -1,0 +1,71 @@
+"""Write a replay's result as an annotated MCAP log (topics: docs/log-format.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplog.log import LogWriter
+from teleoplog.log import messages as m
+from teleoplog.log import topics as tp
+from teleoplog.log import types as t
+from teleoplog.replay.loop import ReplayResult
+from teleoplog.timebase import NS_PER_S
+
+REPLAY_SUMMARY = "replay"
+
+
+def _seconds_or_nan(ns: int) -> float:
+    return ns / NS_PER_S if ns >= 0 else float("nan")
+
+
+def write_replay(result: ReplayResult, path: Path, provenance: dict[str, Any],
+                 summary: dict[str, Any]) -> Path:
+    """Write every stream of ``result`` into ``path`` (via a .partial file)."""
+    channels = result.channels
+    ticks = result.ticks
+    meta = {"provenance": provenance, REPLAY_SUMMARY: summary}
+    with LogWriter(path, metadata=meta) as writer:
+        ideal = result.ideal
+        for stamp, row in zip(ideal.stamps_ns.tolist(), ideal.values, strict=True):
+            writer.write_reference(tp.OPERATOR_REFERENCE, stamp, channels, row)
+        d = result.deliveries
+        for k in range(len(d)):
+            index = int(d.index[k])
+            writer.write_packet(tp.RECEIVED_PACKETS, index, int(d.send_ns[k]),
+                                int(result.received_ns[k]), channels, ideal.values[index])
+        state_cls = t.message_class(t.PREDICTOR_STATE)
+        status_cls = t.message_class(t.ROBOT_STATUS)
+        task_names = sorted({name for dist in ticks.task_distances for name in dist})
+        for i, now in enumerate(ticks.tick_ns.tolist()):
+            distances = ticks.task_distances[i]
+            writer.write(tp.PREDICTOR_STATE, t.PREDICTOR_STATE, state_cls(
+                header=m.header(now), mode=ticks.modes[i], task=ticks.tasks[i],
+                task_names=task_names,
+                task_distances=np.array([distances.get(n, np.nan) for n in task_names]),
+                alpha=float(ticks.alpha[i]), tau_f=_seconds_or_nan(int(ticks.tau_f_ns[i])),
+                tau_b=float(ticks.tau_b_ns[i]) / NS_PER_S, names=list(channels),
+                beta=ticks.beta[i]), now)
+            if np.isfinite(ticks.delayed[i]).all():
+                writer.write_reference(tp.PREDICTOR_DELAYED, now, channels, ticks.delayed[i])
+            if np.isfinite(ticks.predicted[i]).all():
+                writer.write_reference(tp.PREDICTOR_PREDICTED, now, channels, ticks.predicted[i])
+            writer.write_reference(tp.CONTROLLER_REFERENCE, now, channels, ticks.reference[i])
+            writer.write_reference(tp.ROBOT_ACHIEVED, now, channels, ticks.achieved[i])
+            if ticks.joint_positions is not None:
+                writer.write_joint_state(tp.ROBOT_JOINT_STATES, now, ticks.joint_names,
+                                         ticks.joint_positions[i])
+                writer.write(tp.ROBOT_STATUS, t.ROBOT_STATUS, status_cls(
+                    header=m.header(now), fallen=bool(ticks.fallen[i]),
+                    left_contact_force=float(ticks.contact_forces[i, 0]),
+                    right_contact_force=float(ticks.contact_forces[i, 1]),
+                    relaxed_constraints=list(ticks.relaxed[i])), now)
+            if ticks.frames:
+                transforms = [m.transform_stamped(now, "world", name, xyz[i], quat[i])
+                              for name, (xyz, quat) in ticks.frames.items()]
+                writer.write(tp.TF, t.TF_MESSAGE, m.tf_message(transforms), now)
+        for stamp, row in zip(result.feedback_ns.tolist(), result.feedback, strict=True):
+            writer.write_reference(tp.OPERATOR_FEEDBACK, stamp, channels, row)
+    return path

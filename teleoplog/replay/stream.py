@@ -1,0 +1,60 @@
+"""The operator stream a replay re-injects: the ideal (non-delayed) reference."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from teleoplog.errors import LogFormatError, ModelError
+from teleoplog.log import LogReader
+from teleoplog.log.topics import OPERATOR_REFERENCE
+
+MIN_SAMPLES = 2
+
+
+@dataclass(frozen=True)
+class OperatorStream:
+    """Samples ``values[T, C]`` on ``channels``, stamped on the operator clock (int64 ns)."""
+
+    stamps_ns: np.ndarray
+    values: np.ndarray
+    channels: tuple[str, ...]
+    source: str = ""
+
+    def on_channels(self, channels: tuple[str, ...]) -> OperatorStream:
+        """The stream restricted to (and ordered as) ``channels``."""
+        if channels == self.channels:
+            return self
+        missing = [c for c in channels if c not in self.channels]
+        if missing:
+            raise ModelError(f"the model's channels are not in the log "
+                             f"({', '.join(missing[:4])}{'...' if len(missing) > 4 else ''})")
+        index = [self.channels.index(c) for c in channels]
+        return OperatorStream(self.stamps_ns, self.values[:, index], channels, self.source)
+
+
+def validate_stream(stream: OperatorStream) -> OperatorStream:
+    """Reject what a replay cannot use; one clear message per problem."""
+    name = Path(stream.source).name or "the operator stream"
+    if len(stream.stamps_ns) < MIN_SAMPLES:
+        raise LogFormatError(f"{name}: the operator stream has {len(stream.stamps_ns)} "
+                             f"samples; a replay needs at least {MIN_SAMPLES}")
+    steps = np.diff(stream.stamps_ns)
+    if np.any(steps <= 0):
+        first = int(np.flatnonzero(steps <= 0)[0]) + 1
+        raise LogFormatError(f"{name}: time stamps go backwards or repeat at sample {first}")
+    bad = ~np.isfinite(stream.values)
+    if bad.any():
+        row, column = (int(v[0]) for v in np.nonzero(bad))
+        raise LogFormatError(f"{name}: non-finite value ({stream.values[row, column]}) in "
+                             f"channel {stream.channels[column]} at sample {row}")
+    return stream
+
+
+def read_operator_stream(path: Path, topic: str = OPERATOR_REFERENCE) -> OperatorStream:
+    """The operator reference stream of a log, validated."""
+    columns = LogReader(path).columns(topic)
+    return validate_stream(OperatorStream(columns.stamps_ns, columns.values, columns.names,
+                                          str(path)))
