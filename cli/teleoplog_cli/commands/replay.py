@@ -1,0 +1,161 @@
+"""`teleoplog replay`, `teleoplog batch replay` and `teleoplog demo`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from teleoplog.batch import plan_jobs, run_jobs
+from teleoplog.data.demo_logs import find_logs
+from teleoplog.replay.api import replay_job, replay_log
+from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
+
+
+def replay_options(function):
+    """The options shared by `replay` and `batch replay`."""
+    options = [
+        click.option("--model", type=click.Path(path_type=Path),
+                     help="A model from `teleoplog train` (needed by --predictor promp)."),
+        click.option("--predictor", type=click.Choice(PREDICTORS), default="promp",
+                     show_default=True),
+        click.option("--forward-delay", default=PAPER_FORWARD_DELAY, show_default=True,
+                     help="Forward delay model, e.g. 'paper:tau_fd=0.75', "
+                          "'normal:mean=0.5,std=0.05', 'constant:0.3' (docs/network.md)."),
+        click.option("--loss", "forward_loss", default=None,
+                     help="Forward packet loss, e.g. 'bernoulli:p=0.01', "
+                          "'gilbert-elliott:p=0.01,r=0.3'."),
+        click.option("--duplicate", "forward_duplicate", default=None,
+                     help="Probability of duplicating a packet, e.g. 0.01."),
+        click.option("--delays-from", type=click.Path(path_type=Path), default=None,
+                     help="Replay the forward delays recorded in a robot-side log "
+                          "(`record udp`) or a CSV of delays, instead of a model."),
+        click.option("--backward-delay", "backward_delay_s", type=float, default=0.75,
+                     show_default=True, help="Deterministic backward delay tau_b,D in s."),
+        click.option("--backward-delay-model", default=None,
+                     help="A jittery backward delay model (replaces --backward-delay)."),
+        click.option("--jitter-buffer", "jitter_buffer_s", type=float, default=0.0,
+                     show_default=True, help="Operator-side jitter buffer length d in s (S7)."),
+        click.option("--adaptive-buffer", is_flag=True,
+                     help="An adaptive jitter buffer instead of a fixed one."),
+        click.option("--no-ik", is_flag=True, help="Skip the whole-body IK: the robot achieves "
+                                                   "the reference exactly."),
+        click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
+                     show_default=True, help="simulated: MuJoCo executes the IK's commands."),
+        click.option("--seed", type=int, default=0, show_default=True),
+    ]
+    for option in reversed(options):
+        function = option(function)
+    return function
+
+
+def _config(options: dict) -> ReplayConfig:
+    delays_from = options.pop("delays_from")
+    no_ik = options.pop("no_ik")
+    options.pop("model")
+    return ReplayConfig(**options, ik=not no_ik,
+                        delays_from=str(delays_from) if delays_from else None)
+
+
+@click.command()
+@click.argument("log", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Output MCAP.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@replay_options
+def replay(log: Path, out: Path, as_json: bool, **options) -> None:
+    """Replay an operator LOG under a synthetic network, through predictor and IK."""
+    model = options["model"]
+    config = _config(options)
+    with click.progressbar(length=1, label="replay", file=click.get_text_stream("stderr"),
+                           show_eta=False) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.length = total
+            bar.update(done - bar.pos)
+
+        _, summary = replay_log(log, out, model, config, progress)
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+        return
+    rms = summary["feedback_rms"]
+    hands = [c for c in rms if "hand" in c]
+    click.echo(f"wrote {out}: {summary['ticks']} ticks, task {summary['task']}, "
+               f"modes {summary['modes']}")
+    click.echo("feedback RMS (cm): " + ", ".join(f"{c} {rms[c] * 100:.2f}" for c in hands))
+
+
+@click.group()
+def batch() -> None:
+    """Run a command over every log of folders, in parallel."""
+
+
+@batch.command(name="replay")
+@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Output folder.")
+@click.option("--workers", type=int, default=1, show_default=True,
+              help="Local worker processes.")
+@click.option("--scheduler", default=None,
+              help="A Dask scheduler address (needs the 'cluster' extra).")
+@click.option("--force", is_flag=True, help="Redo outputs that already exist.")
+@replay_options
+@click.pass_context
+def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers: int,
+                 scheduler: str | None, force: bool, **options) -> None:
+    """Replay every log of PATHS into OUT (same relative layout); exit 1 if any failed."""
+    model = options["model"]
+    config = _config(options)
+    sources = find_logs(paths)
+    jobs = plan_jobs(sources, list(paths), out,
+                     {"model": str(model) if model else None, "config": config.to_dict()})
+    failures = []
+    with click.progressbar(length=len(jobs), label="batch replay",
+                           file=click.get_text_stream("stderr")) as bar:
+        def on_result(result) -> None:
+            bar.update(1)
+            if result.status == "failed":
+                failures.append(result)
+
+        results = run_jobs(replay_job, jobs, workers=workers, scheduler=scheduler,
+                           force=force, on_result=on_result)
+    counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
+    for result in failures:
+        click.echo(f"failed: {result.job.source}: {result.message}", err=True)
+    click.echo(f"{counts['done']} replayed, {counts['skipped']} already complete, "
+               f"{counts['failed']} failed")
+    ctx.exit(1 if failures else 0)
+
+
+@click.command()
+@click.option("--out", type=click.Path(path_type=Path), default=Path("demo_out"),
+              show_default=True, help="Where the model, replays and table go.")
+@click.option("--workers", type=int, default=2, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+def demo(out: Path, workers: int, seed: int) -> None:
+    """Train on the sample logs, replay the test motions at 1.5 s round trip with and
+    without compensation, and print a Table S2-like summary."""
+    from teleoplog.analysis.tables import format_table_s2
+    from teleoplog.demo import run_demo
+
+    bar_holder: dict = {}
+
+    def on_stage(label: str, total: int) -> None:
+        if "bar" in bar_holder:
+            bar_holder["bar"].render_finish()
+        click.echo(label, err=True)
+        if total:
+            bar_holder["bar"] = click.progressbar(length=total,
+                                                  file=click.get_text_stream("stderr"))
+
+    def progress(_result) -> None:
+        bar_holder["bar"].update(1)
+
+    result = run_demo(out, workers=workers, seed=seed, progress=progress, on_stage=on_stage)
+    if "bar" in bar_holder:
+        bar_holder["bar"].render_finish()
+    click.echo(format_table_s2(result.table, "Feedback RMS against the operator's motion "
+                               "(mean round trip 1.5 s, 41 test motions)"))
+    click.echo(f"task recognised in {result.recognised}/{result.motions} test motions; "
+               f"outputs in {out}/")
+
+
+COMMANDS = [replay, batch, demo]

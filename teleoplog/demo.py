@@ -1,0 +1,88 @@
+"""`teleoplog demo`: train on the sample logs, replay the test motions with and without
+compensation at the paper's delays, and summarise as in Table S2."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from teleoplog.analysis.tables import table_s2
+from teleoplog.batch import JobResult, plan_jobs, run_jobs
+from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
+from teleoplog.errors import TeleoplogError
+from teleoplog.replay.api import replay_job
+from teleoplog.replay.config import ReplayConfig
+
+DEMO_DATASET = "multiple-tasks"
+
+
+def sample_logs_dir() -> Path:
+    """The sample logs shipped with the source tree."""
+    return Path(__file__).resolve().parents[1] / "sample_logs"
+
+
+def ensure_sample_logs(out: Path) -> Path:
+    """The embedded Multiple Tasks logs, or the same logs regenerated (seed 0) under ``out``."""
+    embedded = sample_logs_dir() / DEMO_DATASET
+    if (embedded / "train").is_dir() and (embedded / "test").is_dir():
+        return embedded
+    target = out / "sample_logs" / DEMO_DATASET
+    if not (target / "test").is_dir():
+        write_dataset(DEMO_DATASET, target, seed=0)
+    return target
+
+
+@dataclass
+class DemoResult:
+    """What the demo produced."""
+
+    model: Path
+    table: dict[str, dict[str, Any]]
+    results: dict[str, list[JobResult]] = field(default_factory=dict)
+    recognised: int = 0
+    motions: int = 0
+
+
+def train_demo_model(logs: Path, out: Path) -> Path:
+    """Train the ProMP model on the training split."""
+    from teleoplog.promp.training import TrainConfig, train_model
+
+    model_path = out / "model.npz"
+    demos = load_demonstrations([logs / "train"])
+    train_model(demos, TrainConfig()).save(model_path)
+    return model_path
+
+
+def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
+             progress: Callable[[JobResult], None] | None = None,
+             on_stage: Callable[[str, int], None] | None = None) -> DemoResult:
+    """The whole demo; outputs under ``out`` (model, compensated/ and delayed/ replays)."""
+    logs = ensure_sample_logs(out)
+    if on_stage:
+        on_stage("training the ProMPs on the sample training set", 0)
+    model = train_demo_model(logs, out)
+    tests = find_logs([logs / "test"])
+    results: dict[str, list[JobResult]] = {}
+    for predictor, folder in (("promp", "compensated"), ("delayed", "delayed")):
+        config = ReplayConfig(predictor=predictor, seed=seed, ik=ik).to_dict()
+        jobs = plan_jobs(tests, [logs / "test"], out / folder,
+                         {"model": str(model), "config": config})
+        if on_stage:
+            on_stage(f"replaying {len(jobs)} test motions, predictor {predictor}", len(jobs))
+        results[folder] = run_jobs(replay_job, jobs, workers=workers, force=True,
+                                   on_result=progress)
+    failed = [r for rs in results.values() for r in rs if r.status == "failed"]
+    if failed:
+        raise TeleoplogError(f"{len(failed)} replays failed; first: {failed[0].job.source}: "
+                             f"{failed[0].message}")
+    compensated = [r.value for r in results["compensated"]]
+    delayed = [r.value for r in results["delayed"]]
+    channels = list(compensated[0]["feedback_rms"])
+    table = table_s2(compensated, delayed, channels)
+    truth = [r.job.source.parent.name for r in results["compensated"]]
+    recognised = sum(1 for s, task in zip(compensated, truth, strict=True) if s["task"] == task)
+    (out / "table_s2.json").write_text(json.dumps(table, indent=2))
+    return DemoResult(model, table, results, recognised, len(compensated))
