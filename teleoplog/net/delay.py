@@ -96,7 +96,7 @@ class ConstantDelay(DelayModel):
 
     @classmethod
     def from_spec(cls, spec: Spec) -> ConstantDelay:  # noqa: D102
-        p = spec.take({"delay"})
+        p = spec.take({"delay"}, positional="delay")
         spec.require(p, "delay")
         return cls(parse_duration_ns(p["delay"], "constant: delay"))
 
@@ -160,7 +160,7 @@ class PaperDelay(DelayModel):
 
     @classmethod
     def from_spec(cls, spec: Spec) -> PaperDelay:  # noqa: D102
-        p = spec.take({"tau_fd"})
+        p = spec.take({"tau_fd"}, positional="tau_fd")
         spec.require(p, "tau_fd")
         return cls(parse_duration_ns(p["tau_fd"], "paper: tau_fd"))
 

@@ -90,7 +90,7 @@ class BernoulliLoss(LossModel):
 
     @classmethod
     def from_spec(cls, spec: Spec) -> BernoulliLoss:  # noqa: D102
-        p = spec.take({"p"})
+        p = spec.take({"p"}, positional="p")
         spec.require(p, "p")
         return cls(parse_probability(p["p"], "bernoulli: p"))
 

@@ -1,6 +1,7 @@
 """Parsing of the small configuration specs the network models are built from.
 
-A spec is ``KIND`` or ``KIND:key=value,key=value`` (a CLI string), or a plain dict
+A spec is ``KIND`` or ``KIND:key=value,key=value`` (a CLI string; the main parameter of
+a kind may be given bare, ``constant:0.3`` or ``paper:0.75``), or a plain dict
 ``{"kind": KIND, key: value, ...}`` (a configuration file). Durations are in seconds
 unless suffixed (``750ms``, ``20us``, ``5ns``, ``1.5s``); probabilities are fractions or
 percentages (``0.01`` or ``1%``). Every mistake raises :class:`ConfigError` with one line.
@@ -18,6 +19,8 @@ from teleoplog.errors import ConfigError
 from teleoplog.timebase import NS_PER_S
 
 _DURATION_UNITS: dict[str, float] = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": float(NS_PER_S)}
+POSITIONAL = "<value>"
+"""The key of a bare first value, ``KIND:VALUE`` (e.g. ``constant:0.3``)."""
 _DURATION = re.compile(r"(.*?)\s*(ns|us|ms|s)?")
 
 
@@ -29,16 +32,27 @@ class Spec:
     params: dict[str, Any]
     text: str
 
-    def take(self, allowed: set[str]) -> dict[str, Any]:
-        """The parameters, after checking that none is outside ``allowed``."""
-        unknown = sorted(set(self.params) - allowed)
+    def take(self, allowed: set[str], positional: str | None = None) -> dict[str, Any]:
+        """The parameters, after checking that none is outside ``allowed``.
+
+        A bare value (``constant:0.3``) is the parameter ``positional``, when there is one.
+        """
+        params = dict(self.params)
+        if POSITIONAL in params:
+            if positional is None:
+                raise ConfigError(f"{self.kind}: expected key=value, got "
+                                  f"{params[POSITIONAL]!r} in {self.text!r}")
+            if positional in params:
+                raise ConfigError(f"{self.kind}: {positional!r} given twice in {self.text!r}")
+            params[positional] = params.pop(POSITIONAL)
+        unknown = sorted(set(params) - allowed)
         if unknown:
             expected = ", ".join(sorted(allowed)) or "none"
             raise ConfigError(
                 f"{self.kind}: unknown parameter {unknown[0]!r} in {self.text!r} "
                 f"(expected: {expected})"
             )
-        return dict(self.params)
+        return params
 
     def require(self, params: Mapping[str, Any], *names: str) -> None:
         """Raise if one of ``names`` is missing from ``params``."""
@@ -64,9 +78,12 @@ def parse_spec(spec: str | Mapping[str, Any]) -> Spec:
     if not kind:
         raise ConfigError(f"spec {text!r} has no kind before ':'")
     params: dict[str, Any] = {}
-    for item in filter(None, (part.strip() for part in rest.split(","))):
+    for number, item in enumerate(filter(None, (part.strip() for part in rest.split(",")))):
         key, sep, value = item.partition("=")
         key = key.strip().lower()
+        if not sep and number == 0:
+            params[POSITIONAL] = item
+            continue
         if not sep or not key or not value.strip():
             raise ConfigError(f"{kind}: expected key=value, got {item!r} in {text!r}")
         if key in params:

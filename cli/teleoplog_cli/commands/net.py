@@ -1,0 +1,87 @@
+"""`teleoplog stream` and `teleoplog record udp`: live UDP on loopback (docs/network.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import numpy as np
+
+from teleoplog.log import LogReader
+from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
+from teleoplog.net.address import is_loopback, parse_address
+from teleoplog.net.channel import ForwardChannel
+from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder
+from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, stream_log
+
+
+@click.command()
+@click.argument("log", type=click.Path(path_type=Path, exists=True, dir_okay=False))
+@click.option("--to", "to", required=True, metavar="HOST:PORT",
+              help="Where to send the datagrams, e.g. 127.0.0.1:9870.")
+@click.option("--topic", default=OPERATOR_REFERENCE, show_default=True,
+              help="The operator stream in LOG.")
+@click.option("--delay-model", default=None, metavar="SPEC",
+              help="Hold each packet back by a delay drawn from SPEC, e.g. 'paper:tau_fd=0.25'.")
+@click.option("--loss", default=None, metavar="SPEC",
+              help="Drop packets, e.g. 'bernoulli:p=0.01', 'gilbert-elliott:p=0.01,r=0.3'.")
+@click.option("--duplicate", default=None, metavar="P", help="Send a packet twice with "
+              "probability P.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--rate", type=float, default=100.0, show_default=True, help="Packets per second.")
+@click.option("--speed", type=float, default=1.0, show_default=True,
+              help="Play the stream this many times faster than real time.")
+@click.option("--hello-interval", type=float, default=DEFAULT_HELLO_INTERVAL_S,
+              show_default=True, help="Seconds between two packets announcing the names.")
+def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | None,
+           duplicate: str | None, seed: int, rate: float, speed: float,
+           hello_interval: float) -> None:
+    """Send LOG's operator stream as UDP datagrams in real time (optionally delayed, lossy)."""
+    address = parse_address(to)
+    columns = LogReader(log).columns(topic)
+    channel = None
+    if delay_model or loss or duplicate:
+        channel = ForwardChannel.from_specs(delay_model or "constant:0", loss, duplicate)
+    duration = (columns.stamps_ns[-1] - columns.stamps_ns[0]) / 1e9 / speed if len(
+        columns.stamps_ns) else 0.0
+    click.echo(f"streaming {len(columns.stamps_ns)} samples of {topic} "
+               f"({len(columns.names)} channels, {duration:.1f} s) to {address[0]}:{address[1]}",
+               err=True)
+    try:
+        report = stream_log(columns.stamps_ns, columns.values, columns.names, address,
+                            channel=channel, rng=np.random.default_rng(seed), rate_hz=rate,
+                            speed=speed, hello_interval_s=hello_interval)
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
+        raise SystemExit(130) from None
+    click.echo(f"sent {report.sent} packets ({report.ticks} ticks, {report.dropped} dropped, "
+               f"{report.duplicated} duplicated, {report.hellos} hello), "
+               f"{report.bytes_sent} bytes; worst lateness {report.late_ns / 1e6:.1f} ms")
+
+
+@click.command()
+@click.option("--listen", default="127.0.0.1:9870", show_default=True, metavar="HOST:PORT",
+              help="Where to listen (port 0: any free port, printed on start).")
+@click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True,
+              help="The MCAP log to write.")
+@click.option("--duration", type=float, default=None, help="Stop after this many seconds "
+              "(default: at SIGINT / SIGTERM).")
+@click.option("--flush-interval", type=float, default=DEFAULT_FLUSH_INTERVAL_S,
+              show_default=True, help="Seconds between two flushes of the log to disk.")
+@click.option("--topic", default=RECEIVED_PACKETS, show_default=True)
+def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
+        topic: str) -> None:
+    """Record the operator packets arriving over UDP into an MCAP log."""
+    host, port = parse_address(listen, allow_any_port=True)
+    with UdpRecorder(out, host, port, topic=topic, flush_interval_s=flush_interval) as recorder:
+        where = f"{recorder.address[0]}:{recorder.address[1]}"
+        note = "" if is_loopback(host) else " (not loopback: reachable from the network)"
+        click.echo(f"listening on {where}{note}, recording to {out}", err=True)
+        stats = recorder.run(duration)
+    click.echo(f"recorded {stats.recorded} packets ({stats.datagrams} datagrams, "
+               f"{stats.hellos} hello, {stats.malformed_total} malformed, "
+               f"{stats.unnamed_dropped} without names) to {out}")
+
+
+COMMANDS = [stream]
+RECORD_SUBCOMMANDS = [udp]

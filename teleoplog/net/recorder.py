@@ -1,0 +1,223 @@
+"""Record the operator packets arriving over UDP into an MCAP log (``record udp``).
+
+The recorder binds a UDP socket (loopback, 127.0.0.1, unless told otherwise) and
+writes every valid DATA packet it receives, as it comes, as a teleoplog_msgs/Packet on
+``/robot/received``: sequence number, the operator's send stamp and the receive stamp
+(the kernel's arrival stamp, CLOCK_REALTIME, see :mod:`teleoplog.net.rxstamp`: the robot
+clock of S8),
+the channel names and values. Duplicates and re-ordered packets are recorded as they
+arrive (the log is what the robot received). Malformed or oversized datagrams (see
+:mod:`teleoplog.net.wire`) are counted by reason and skipped; they never stop it.
+
+Memory is bounded: packets go to the writer at once (the writer holds at most one
+chunk), the receive buffer is one datagram, and the DATA packets that arrive before the
+first HELLO (which carries the channel names) wait in a queue of at most
+``max_unnamed`` packets, the oldest dropped first; the ones still nameless at the end
+are counted as ``unnamed_dropped``. Every ``flush_interval_s`` the chunk in progress is
+written and fsynced, which bounds what a crash loses (the ``.partial`` file of an
+interrupted recording stays readable up to its last chunk).
+
+It stops after ``duration_s``, when ``stop()`` is called (from any thread), or on
+SIGINT / SIGTERM (when running in the main thread), and then finishes the file: it
+writes a ``recorder`` metadata record with the counts and renames the file into place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import socket
+import threading
+import time
+from collections import Counter, deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from teleoplog.errors import ConfigError
+from teleoplog.log import LogWriter
+from teleoplog.log.topics import RECEIVED_PACKETS
+from teleoplog.log.writer import DEFAULT_CHUNK_SIZE
+from teleoplog.net.address import LOOPBACK, udp_socket
+from teleoplog.net.rxstamp import DatagramReader
+from teleoplog.net.wire import MAX_DATAGRAM_BYTES, DataPacket, MalformedPacket, decode_packet
+from teleoplog.provenance import PROVENANCE, provenance
+
+DEFAULT_FLUSH_INTERVAL_S = 1.0
+POLL_INTERVAL_S = 0.05
+"""How often the receive loop wakes up to check the stop conditions and the flush timer."""
+DEFAULT_MAX_UNNAMED = 1000
+RECEIVE_BUFFER_BYTES = 1 << 20
+"""The kernel's socket buffer (capped by net.core.rmem_max): datagrams wait there while
+the recorder flushes; 1 MiB holds minutes of a 100 Hz stream."""
+
+
+@dataclass
+class RecorderStats:
+    """Counts of one recording."""
+
+    datagrams: int = 0        # every datagram received
+    recorded: int = 0         # DATA packets written to the log
+    hellos: int = 0
+    malformed: Counter = field(default_factory=Counter)  # by reason (oversized, magic, ...)
+    unnamed_dropped: int = 0  # DATA packets that never met a HELLO
+    flushes: int = 0
+    names: tuple[str, ...] = ()
+    kernel_stamps: bool = False
+    first_receive_ns: int | None = None
+    last_receive_ns: int | None = None
+
+    @property
+    def malformed_total(self) -> int:
+        """All the datagrams skipped as malformed."""
+        return sum(self.malformed.values())
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for the log's ``recorder`` metadata."""
+        return {"datagrams": self.datagrams, "recorded": self.recorded, "hellos": self.hellos,
+                "malformed": dict(sorted(self.malformed.items())),
+                "unnamed_dropped": self.unnamed_dropped, "flushes": self.flushes,
+                "names": list(self.names), "kernel_stamps": self.kernel_stamps,
+                "first_receive_ns": self.first_receive_ns,
+                "last_receive_ns": self.last_receive_ns}
+
+
+class UdpRecorder:
+    """Listen on ``host:port`` (port 0: a free port, see :attr:`address`) and record to ``out``."""
+
+    def __init__(self, out: str | Path, host: str = LOOPBACK, port: int = 0, *,
+                 topic: str = RECEIVED_PACKETS,
+                 flush_interval_s: float | None = DEFAULT_FLUSH_INTERVAL_S,
+                 chunk_size: int = DEFAULT_CHUNK_SIZE,
+                 max_unnamed: int = DEFAULT_MAX_UNNAMED) -> None:
+        if flush_interval_s is not None and not flush_interval_s > 0:
+            raise ConfigError("the flush interval must be positive")
+        if max_unnamed < 0:
+            raise ConfigError("max_unnamed cannot be negative")
+        self.out = Path(out)
+        self.topic = topic
+        self.flush_interval_s = flush_interval_s
+        self.chunk_size = chunk_size
+        self.max_unnamed = max_unnamed
+        self._stop = threading.Event()
+        self._sock = udp_socket(host)
+        try:
+            self._sock.bind((host, port))
+        except OSError as error:
+            self._sock.close()
+            raise ConfigError(f"cannot listen on {host}:{port}: "
+                              f"{error.strerror or error}") from None
+        self._sock.settimeout(POLL_INTERVAL_S)
+        with contextlib.suppress(OSError):
+            self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER_BYTES)
+        self.address: tuple[str, int] = self._sock.getsockname()[:2]
+        self.stats = RecorderStats()
+
+    # -- control -------------------------------------------------------------------
+    def stop(self) -> None:
+        """Ask the recording to end (thread-safe; also what SIGINT / SIGTERM do)."""
+        self._stop.set()
+
+    def close(self) -> None:
+        """Release the socket."""
+        self._sock.close()
+
+    def __enter__(self) -> UdpRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- recording -----------------------------------------------------------------
+    def run(self, duration_s: float | None = None, *, handle_signals: bool = True,
+            config: dict[str, Any] | None = None) -> RecorderStats:
+        """Record until the duration, ``stop()`` or a signal; returns the counts."""
+        if duration_s is not None and not duration_s > 0:
+            raise ConfigError("the duration must be positive")
+        previous = self._install_signals() if handle_signals else {}
+        settings = {"listen": f"{self.address[0]}:{self.address[1]}", "topic": self.topic,
+                    "duration_s": duration_s, "flush_interval_s": self.flush_interval_s,
+                    **(config or {})}
+        metadata = {PROVENANCE: provenance("record udp", settings)}
+        try:
+            with LogWriter(self.out, chunk_size=self.chunk_size, metadata=metadata,
+                           keep_partial=True) as writer:
+                self._loop(writer, duration_s)
+                writer.add_metadata("recorder", self.stats.to_dict())
+        finally:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+        return self.stats
+
+    def _install_signals(self) -> dict[int, Any]:
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+        previous = {}
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous[signum] = signal.signal(signum, lambda *_: self._stop.set())
+        return previous
+
+    def _loop(self, writer: LogWriter, duration_s: float | None) -> None:
+        stats = self.stats
+        unnamed: deque[tuple[DataPacket, int]] = deque()
+        names: tuple[str, ...] | None = None
+        begin = time.monotonic()
+        deadline = None if duration_s is None else begin + duration_s
+        next_flush = None if self.flush_interval_s is None else begin + self.flush_interval_s
+        buffer = bytearray(MAX_DATAGRAM_BYTES + 1)
+        reader = DatagramReader(self._sock)
+        stats.kernel_stamps = reader.kernel_stamps
+        while not self._stop.is_set():
+            now = time.monotonic()
+            if deadline is not None and now >= deadline:
+                break
+            if next_flush is not None and now >= next_flush:
+                writer.flush()
+                stats.flushes += 1
+                next_flush = now + self.flush_interval_s
+            try:
+                size, receive_ns = reader.read(buffer)
+            except TimeoutError:
+                continue
+            except OSError:
+                if self._stop.is_set():
+                    break
+                raise
+            stats.datagrams += 1
+            try:
+                packet = decode_packet(bytes(buffer[:size]))
+            except MalformedPacket as error:
+                stats.malformed[error.reason] += 1
+                continue
+            if not isinstance(packet, DataPacket):
+                stats.hellos += 1
+                names = packet.names
+                stats.names = names
+                while unnamed:
+                    self._write(writer, *unnamed.popleft(), names)
+                continue
+            if names is None:
+                if self.max_unnamed == 0:
+                    stats.unnamed_dropped += 1
+                    continue
+                if len(unnamed) >= self.max_unnamed:
+                    unnamed.popleft()
+                    stats.unnamed_dropped += 1
+                unnamed.append((packet, receive_ns))
+                continue
+            self._write(writer, packet, receive_ns, names)
+        stats.unnamed_dropped += len(unnamed)
+
+    def _write(self, writer: LogWriter, packet: DataPacket, receive_ns: int,
+               names: tuple[str, ...]) -> None:
+        stats = self.stats
+        if packet.values.size != len(names):
+            stats.malformed["channels"] += 1
+            return
+        writer.write_packet(self.topic, packet.seq, packet.send_ns, receive_ns, names,
+                            packet.values)
+        stats.recorded += 1
+        if stats.first_receive_ns is None:
+            stats.first_receive_ns = receive_ns
+        stats.last_receive_ns = receive_ns
+
