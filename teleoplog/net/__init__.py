@@ -29,10 +29,13 @@ from teleoplog.net.jitter_buffer import (
     Played,
     Playout,
 )
+from teleoplog.net.logs import PacketTable, read_packets
 from teleoplog.net.loss import BernoulliLoss, GilbertElliottLoss, LossModel, NoLoss
 from teleoplog.net.netem import ParetoDelay, ParetoNormalDelay
 from teleoplog.net.receiver import Observation, Observations, Receiver, ReceiverStats
+from teleoplog.net.recorder import RecorderStats, UdpRecorder
 from teleoplog.net.schedule import CONTROLLER_RATE_HZ, RECEIVE_RATE_HZ, RateDivider
+from teleoplog.net.streamer import StreamReport, stream_log
 from teleoplog.net.trace import TraceDelay
 from teleoplog.net.wire import (
     MAX_DATAGRAM_BYTES,
@@ -49,7 +52,8 @@ __all__ = [
     "CorrelatedNormalDelay", "DataPacket", "DelayModel", "Deliveries", "Duplication",
     "FixedJitterBuffer", "ForwardChannel", "GilbertElliottLoss", "HelloPacket", "JitterBuffer",
     "JitterBufferStats", "LossModel", "MalformedPacket", "NoLoss", "NormalDelay", "Observation",
-    "Observations", "PaperDelay", "ParetoDelay", "ParetoNormalDelay", "Played", "Playout",
-    "RateDivider", "Receiver", "ReceiverStats", "TraceDelay", "UniformDelay", "decode_packet",
-    "encode_packet", "parse_delay_model", "parse_loss_model",
+    "Observations", "PacketTable", "PaperDelay", "ParetoDelay", "ParetoNormalDelay", "Played",
+    "Playout", "RateDivider", "Receiver", "ReceiverStats", "RecorderStats", "StreamReport",
+    "TraceDelay", "UdpRecorder", "UniformDelay", "decode_packet", "encode_packet",
+    "parse_delay_model", "parse_loss_model", "read_packets", "stream_log",
 ]

@@ -52,6 +52,8 @@ def test_probabilities():
     ("ar1:mean=0.1,std=0.01,rho=0.9", CorrelatedNormalDelay(100 * MS, 10 * MS, 0.9)),
     ({"kind": "normal", "mean": 0.75, "std": 0.1}, NormalDelay(750 * MS, 100 * MS)),
     ({"kind": "Paper", "tau_fd": "250ms"}, PaperDelay(250 * MS)),
+    ("constant:0.3", ConstantDelay(300 * MS)),            # the main parameter, bare
+    ("paper:750ms", PaperDelay(750 * MS)),
 ])
 def test_delay_specs(spec, expected):
     assert parse_delay_model(spec) == expected
@@ -81,6 +83,9 @@ def test_spec_round_trip(model):
     "uniform:mean=0.1,jitter=0.2",     # would go negative
     "uniform:low=0.1,high=0.2,mean=0.1,jitter=0.01",
     "ar1:mean=0.1,std=0.01,rho=1",
+    "normal:0.3",                      # no bare parameter for this kind
+    "constant:0.3,delay=0.4",          # both bare and named
+    "constant:0.3,0.4",
     "", ":mean=1", {"mean": 1}, 42,
 ])
 def test_invalid_specs_raise_one_line_config_errors(spec):
