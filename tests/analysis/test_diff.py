@@ -1,0 +1,74 @@
+"""`teleoplog diff`: structure checks, tolerances, exit codes."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from teleoplog.analysis.diff import ToleranceRules, diff_logs
+from teleoplog.errors import ConfigError
+from teleoplog.log import LogWriter
+from teleoplog_cli.main import cli
+
+NAMES = ("a", "b")
+
+
+def _log(path, offset=0.0, count=50, names=NAMES, extra_topic=False):
+    with LogWriter(path) as writer:
+        for i in range(count):
+            values = np.array([np.sin(i / 10), np.cos(i / 10)]) + offset
+            writer.write_reference("/x", i * 10_000_000, names, values)
+            if extra_topic:
+                writer.write_reference("/y", i * 10_000_000, names, values)
+    return path
+
+
+def test_identical_logs_are_the_same(tmp_path):
+    a, b = _log(tmp_path / "a.mcap"), _log(tmp_path / "b.mcap")
+    report = diff_logs(a, b)
+    assert report.ok and len(report.channels) == 2
+
+
+def test_value_change_beyond_tolerance_fails_and_within_passes(tmp_path):
+    a, b = _log(tmp_path / "a.mcap"), _log(tmp_path / "b.mcap", offset=1e-4)
+    assert not diff_logs(a, b).ok
+    assert diff_logs(a, b, tolerances=ToleranceRules.parse(["1e-3"])).ok
+    per_channel = ToleranceRules.parse(["1e-3", "/x:b=1e-6"])
+    report = diff_logs(a, b, tolerances=per_channel)
+    assert [c.channel for c in report.channels if not c.ok] == ["b"]
+    assert diff_logs(a, b, tolerances=ToleranceRules.parse(["0"], rtol=1e-3)).ok
+
+
+@pytest.mark.parametrize("change", ["count", "names", "topic"])
+def test_structure_changes_fail(tmp_path, change):
+    a = _log(tmp_path / "a.mcap")
+    b = {"count": lambda p: _log(p, count=49),
+         "names": lambda p: _log(p, names=("a", "c")),
+         "topic": lambda p: _log(p, extra_topic=True)}[change](tmp_path / "b.mcap")
+    report = diff_logs(a, b, tolerances=ToleranceRules.parse(["1"]))
+    assert report.structure and not report.ok
+
+
+def test_bad_tolerance_is_a_config_error():
+    with pytest.raises(ConfigError):
+        ToleranceRules.parse(["x=abc"])
+    with pytest.raises(ConfigError):
+        ToleranceRules.parse(["-1"])
+
+
+def test_cli_exit_codes(tmp_path):
+    a, b = _log(tmp_path / "a.mcap"), _log(tmp_path / "b.mcap", offset=0.5)
+    runner = CliRunner()
+    assert runner.invoke(cli, ["diff", str(a), str(a)]).exit_code == 0
+    different = runner.invoke(cli, ["diff", str(a), str(b), "--json"])
+    assert different.exit_code == 1
+    assert json.loads(different.output)["ok"] is False
+    missing = runner.invoke(cli, ["diff", str(a), str(tmp_path / "none.mcap")])
+    assert missing.exit_code == 2 and "Traceback" not in missing.output
+    not_mcap = tmp_path / "text.mcap"
+    not_mcap.write_text("hello")
+    result = runner.invoke(cli, ["diff", str(a), str(not_mcap)])
+    assert result.exit_code == 2 and "not an MCAP file" in result.output
