@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demonstration import Demonstration
@@ -15,6 +18,34 @@ from teleoplog.provenance import PROVENANCE, provenance
 
 DEMONSTRATION = "demonstration"
 """Metadata record naming a log's dataset, task, split and repetition."""
+
+
+def demonstration_writer(path: Path, info: Mapping[str, Any],
+                         made_by: Mapping[str, Any]) -> LogWriter:
+    """A LogWriter for one demonstration: its ``demonstration`` and ``provenance`` records.
+
+    ``info`` names the demonstration (dataset, task, split, repetition, rate_hz and
+    whatever its source adds); ``made_by`` is a :func:`teleoplog.provenance.provenance`
+    record. Use as a context manager: the log appears at ``path`` only when complete.
+    """
+    return LogWriter(path, metadata={DEMONSTRATION: info, PROVENANCE: made_by})
+
+
+def write_reference_demonstration(
+    path: Path,
+    stamps_ns: np.ndarray,
+    values: np.ndarray,
+    channels: Sequence[str],
+    info: Mapping[str, Any],
+    made_by: Mapping[str, Any],
+) -> Path:
+    """Write a demonstration as the ``/operator/reference`` stream on named channels."""
+    if len(stamps_ns) != len(values):
+        raise ValueError(f"{len(stamps_ns)} stamps for {len(values)} rows of values")
+    with demonstration_writer(path, info, made_by) as writer:
+        for stamp, row in zip(np.asarray(stamps_ns).tolist(), values, strict=True):
+            writer.write_reference(OPERATOR_REFERENCE, stamp, channels, row)
+    return path
 
 
 def write_demonstration(path: Path, demo: SynthDemo, seed: int) -> Path:
@@ -29,11 +60,8 @@ def write_demonstration(path: Path, demo: SynthDemo, seed: int) -> Path:
     }
     config = {"dataset": spec.dataset, "task": spec.task, "split": spec.split,
               "repetition": spec.repetition}
-    meta = {DEMONSTRATION: info, PROVENANCE: provenance("record synth", config, seed=seed)}
-    with LogWriter(path, metadata=meta) as writer:
-        for stamp, row in zip(demo.stamps_ns.tolist(), demo.values, strict=True):
-            writer.write_reference(OPERATOR_REFERENCE, stamp, REFERENCE_CHANNELS, row)
-    return path
+    return write_reference_demonstration(path, demo.stamps_ns, demo.values, REFERENCE_CHANNELS,
+                                         info, provenance("record synth", config, seed=seed))
 
 
 def write_dataset(dataset: str, out_dir: Path, seed: int = 0) -> list[Path]:

@@ -246,8 +246,12 @@ def _read_array_topic(reader: LogReader, topic: str, typename: str, spec: _Array
         msg = reader.decode(topic, payloads[i])
         if tuple(spec.names_of(msg)) != names:
             raise LogFormatError(f"topic {topic!r}: channel names change at message {i}")
+        row = getattr(msg, spec.array_field)
+        if len(row) != width:
+            raise LogFormatError(f"topic {topic!r}: {spec.array_field} has {len(row)} values at "
+                                 f"message {i}, {width} in the first message")
         stamps[i] = stamp_to_ns(msg.header.stamp)
-        values[i] = getattr(msg, spec.array_field)
+        values[i] = row
     return Columns(stamps, values, names, log_times)
 
 

@@ -80,6 +80,7 @@ class LogReader:
         if len(data) < len(MCAP_MAGIC) or data[: len(MCAP_MAGIC)] != MCAP_MAGIC:
             raise LogFormatError(f"{self.path} is not an MCAP file")
         offset, size = len(MCAP_MAGIC), len(data)
+        header_read = False
         try:
             while True:
                 if offset + 9 > size:
@@ -89,6 +90,11 @@ class LogReader:
                 start, offset = offset + 9, offset + 9 + length
                 if offset > size:
                     raise EOFError("record cut short")
+                if not header_read:
+                    if opcode != Opcode.HEADER:
+                        raise LogFormatError(f"{self.path} is not an MCAP file (no header record)")
+                    header_read = True
+                    continue
                 if opcode == Opcode.CHUNK:
                     self._read_chunk(data, start)
                 elif opcode == Opcode.MESSAGE:
@@ -100,9 +106,15 @@ class LogReader:
                         ReadDataStream(io.BytesIO(data[start:offset])))
                     self._keep(record)
                 if opcode == Opcode.FOOTER:
+                    if data[offset:] != MCAP_MAGIC:
+                        raise EOFError("the closing magic bytes are missing")
                     return
         except (McapError, EOFError, ValueError, KeyError, struct.error,
                 zstandard.ZstdError, RuntimeError) as error:
+            if not header_read:
+                raise LogFormatError(
+                    f"{self.path} is cut short before the end of its MCAP header: "
+                    "nothing to recover") from None
             self._note_truncation(error, size)
 
     def _keep(self, record: object) -> None:

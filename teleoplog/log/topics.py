@@ -38,5 +38,8 @@ channel and the jitter buffer; stamp = operator clock at display time."""
 TF = "/tf"
 """TFMessage. Robot frames (root_link, hands, head, soles) in the world frame."""
 
+TF_STATIC = "/tf_static"
+"""TFMessage. Transforms that do not change (as ROS publishes them; bag imports)."""
+
 CAMERA_PREFIX = "/robot/camera"
 """CompressedImage topics ``/robot/camera/<name>/compressed`` (simulated robot side)."""
