@@ -8,7 +8,9 @@ the column. Writing uses ``%.17g``, which round-trips every float64 exactly.
 
 from __future__ import annotations
 
+import io
 import re
+import warnings
 from collections.abc import Collection
 from pathlib import Path
 
@@ -68,17 +70,32 @@ def read_numeric_csv(path: Path, columns: int | Collection[int]) -> np.ndarray:
         text = path.read_text(encoding="utf-8", errors="replace")
     except FileNotFoundError:
         raise ImportFormatError(f"no such file: {path}") from None
-    lines = [line for line in re.split(r"\r?\n", text) if line.strip()]
-    if not lines:
+    if not text.strip():
         raise ImportFormatError(f"{path} is empty")
-    try:
-        rows = [[float(cell) for cell in _cells(line)] for line in lines]
-        table = np.array(rows, dtype=np.float64)
+    table = _fast_table(text)
+    if table is not None and table.shape[1] in allowed and np.isfinite(table).all():
+        return table
+    lines = [line for line in re.split(r"\r?\n", text) if line.strip()]
+    try:  # the slow way also takes trailing commas
+        table = np.array([[float(cell) for cell in _cells(line)] for line in lines],
+                         dtype=np.float64)
     except ValueError:
         raise _locate_problem(path, lines, allowed) from None
     if table.ndim != 2 or table.shape[1] not in allowed or not np.isfinite(table).all():
         raise _locate_problem(path, lines, allowed)
     return table
+
+
+def _fast_table(text: str) -> np.ndarray | None:
+    """numpy's parser, or None when it refuses the text (then the slow way says why)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            table = np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2, comments=None,
+                               dtype=np.float64)
+    except ValueError:
+        return None
+    return table if table.size else None
 
 
 def write_numeric_csv(path: Path, table: np.ndarray) -> Path:

@@ -47,10 +47,10 @@ def bag_inputs(bag: Path) -> list[Path]:
 def _open(bag: Path) -> AnyReader:
     if not bag.exists():
         raise ImportFormatError(f"no such bag: {bag}")
-    reader = AnyReader([bag], default_typestore=t.typestore())
     try:
+        reader = AnyReader([bag], default_typestore=t.typestore())
         reader.open()
-    except (AnyReaderError, FileNotFoundError, OSError, ValueError, KeyError) as error:
+    except (AnyReaderError, OSError, ValueError, KeyError) as error:
         detail = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise ImportFormatError(f"{bag} is not a readable ROS bag: {detail}") from None
     return reader
