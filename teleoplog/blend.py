@@ -1,0 +1,86 @@
+"""Policy blending between delayed and predicted references (S27-S29).
+
+When the reference switches from one signal (the *source*) to another (the *target*), the
+output is (1 - beta) source + beta target, with a per-channel beta rising from 0 to 1 along
+the sigmoid of S28:
+
+    beta_n(i) = 1 / (1 + exp(-12 (i / Delta y_n - 1/2))),   i = 0, 1, ..., Delta y_n.
+
+Our reading of S28: i counts the ticks since the switch and Delta y_n is the initial
+difference |target - source| of channel n expressed in mm (Cartesian channels) or in tenths
+of a degree (postures), rounded up to a whole number of ticks; so a 5 cm jump is blended
+over 50 ticks (0.5 s at 100 Hz). The duration is clamped to [min_ticks, max_ticks] (default
+10 and 300 ticks, 0.1 s and 3 s) so that a tiny difference still blends smoothly and a huge
+one does not take forever. The raw sigmoid is 0.0025 at i = 0 and 0.9975 at i = Delta y_n;
+we rescale it affinely to be exactly 0 at the switch and exactly 1 at the end, so the
+output is continuous at both ends, and beta stays in [0, 1].
+
+S27 (delayed -> predicted): source = the delayed observation, target = the prediction.
+S29 (predicted -> delayed, fallback): source = the last predicted reference, frozen; target
+= the delayed observation. The same blend also smooths any other change of target (a
+re-estimated alpha or task).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+BETA_STEEPNESS = 12.0
+"""The slope factor of the sigmoid of S28."""
+MM = 1e-3
+"""m: the unit of Delta y for Cartesian channels (S28)."""
+DECI_DEGREE = math.radians(0.1)
+"""rad: the unit of Delta y for postural channels (S28)."""
+DEFAULT_MIN_TICKS = 10
+DEFAULT_MAX_TICKS = 300
+
+_SIGMOID_AT_START = 1.0 / (1.0 + math.exp(BETA_STEEPNESS / 2))
+_SIGMOID_SPAN = 1.0 - 2.0 * _SIGMOID_AT_START
+
+
+def blend_durations(initial_difference: np.ndarray, cartesian: np.ndarray,
+                    min_ticks: int = DEFAULT_MIN_TICKS,
+                    max_ticks: int = DEFAULT_MAX_TICKS) -> np.ndarray:
+    """Delta y_n in ticks: |difference| in mm or 0.1 deg, rounded up, clamped (S28)."""
+    unit = np.where(cartesian, MM, DECI_DEGREE)
+    ticks = np.ceil(np.abs(initial_difference) / unit - 1e-9)
+    return np.clip(ticks, min_ticks, max_ticks).astype(np.int64)
+
+
+def sigmoid_beta(ticks_since_switch: int | np.ndarray, durations: np.ndarray) -> np.ndarray:
+    """beta_n of S28 (rescaled to exactly 0 at i = 0 and 1 at i >= Delta y_n), in [0, 1]."""
+    progress = np.clip(np.divide.outer(ticks_since_switch, durations), 0.0, 1.0)
+    raw = 1.0 / (1.0 + np.exp(-BETA_STEEPNESS * (progress - 0.5)))
+    return np.clip((raw - _SIGMOID_AT_START) / _SIGMOID_SPAN, 0.0, 1.0)
+
+
+class PolicyBlend:
+    """One switch from a source to a target signal, advancing one tick at a time."""
+
+    def __init__(self, source: np.ndarray, target: np.ndarray, cartesian: np.ndarray,
+                 min_ticks: int = DEFAULT_MIN_TICKS, max_ticks: int = DEFAULT_MAX_TICKS) -> None:
+        self.durations = blend_durations(np.asarray(target) - np.asarray(source), cartesian,
+                                         min_ticks, max_ticks)
+        self.ticks = 0
+        self.beta = np.zeros(len(self.durations))
+        self._last_tick = int(self.durations.max())
+
+    @property
+    def done(self) -> bool:
+        return self.ticks >= self._last_tick
+
+    def advance(self) -> np.ndarray:
+        """Move to the next tick and return its beta."""
+        self.ticks += 1
+        self.beta = sigmoid_beta(self.ticks, self.durations)
+        return self.beta
+
+    def mix(self, source: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """(1 - beta) source + beta target at the current tick (S27 / S29)."""
+        return source + self.beta * (target - source)
+
+    def future_betas(self, n_ticks: int) -> np.ndarray:
+        """beta at the next n ticks [n, C] (for the horizon samples)."""
+        return sigmoid_beta(self.ticks + np.arange(1, n_ticks + 1), self.durations)

@@ -1,0 +1,30 @@
+"""Phases at which the conditioned ProMPs are read (S23-S26).
+
+An observation sent at time s (operator clock) and received at t has tau_f(t) = t - s (S8);
+it is conditioned at t* = t - tau_f(t) - t0 = s - t0 (S23), t0 being the motion onset. The
+reference for the controller at tick t is the posterior mean at t* + tau_f(t) + tau_b(t),
+i.e. at (t - t0) + tau_b (S26): the operator's input tau_b after now. The horizon is the
+next H samples, one per tick, for ticks when no new reference can be computed. A time maps
+to the phase v = alpha (time) / T_k, clamped to [0, 1]: beyond the learned motion (a delay
+longer than what remains, or a slow operator) the ProMP holds its final mean.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teleoplog.timebase import NS_PER_S, TICK_NS
+
+
+def phase_of(time_since_onset_ns: int, alpha: float, mean_duration_ns: int) -> float:
+    """v = alpha t* / T_k clamped to [0, 1] (S23 with the time modulation of S18)."""
+    return min(max(alpha * time_since_onset_ns / mean_duration_ns, 0.0), 1.0)
+
+
+def anticipation_phases(now_ns: int, onset_ns: int, tau_b_ns: int, alpha: float,
+                        mean_duration_ns: int, horizon_ticks: int,
+                        tick_ns: int = TICK_NS) -> np.ndarray:
+    """Phases [1 + H]: the reference's (S26), then one per following tick."""
+    start = (now_ns - onset_ns + tau_b_ns) / NS_PER_S
+    times = start + np.arange(horizon_ticks + 1) * (tick_ns / NS_PER_S)
+    return np.clip(times * (alpha * NS_PER_S / mean_duration_ns), 0.0, 1.0)

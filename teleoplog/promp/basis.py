@@ -1,0 +1,53 @@
+"""Normalised radial basis functions over the phase v in [0, 1] (S13)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teleoplog.errors import ConfigError
+
+DEFAULT_N_BASIS = 25
+"""Default number m of basis functions."""
+
+
+class RBFBasis:
+    """The m normalised Gaussian bases of S13, centred at c_j = (j - 1) / (m - 1).
+
+    phi_j(v) = exp(-(v - c_j)^2 / (2 h^2)) / sum_l exp(-(v - c_l)^2 / (2 h^2))
+
+    S13 is printed with h = 1, which over v in [0, 1] makes every basis nearly flat; we read
+    h as a width parameter. Default h = 1 / (m - 1), the spacing of the centres, so that each
+    basis overlaps its neighbours (at a neighbour's centre it is still exp(-1/2) = 0.61 of its
+    peak) and the m bases can represent any smooth motion of the phase.
+    """
+
+    def __init__(self, n_basis: int = DEFAULT_N_BASIS, width: float | None = None) -> None:
+        if int(n_basis) < 2:
+            raise ConfigError(f"the number of basis functions must be at least 2, got {n_basis}")
+        self.n_basis = int(n_basis)
+        self.width = float(width) if width is not None else 1.0 / (self.n_basis - 1)
+        if not np.isfinite(self.width) or self.width <= 0:
+            raise ConfigError(f"the basis width must be positive, got {width}")
+        self.centres = np.linspace(0.0, 1.0, self.n_basis)
+        self._half_inv_var = 0.5 / self.width**2
+
+    def __call__(self, phase: float | np.ndarray) -> np.ndarray:
+        """Basis values at ``phase`` (scalar -> [m], array [...] -> [..., m]) (S13)."""
+        offset = np.subtract.outer(phase, self.centres)
+        # Subtracting the smallest exponent keeps the sum away from 0 far outside [0, 1].
+        exponent = offset * offset
+        exponent *= -self._half_inv_var
+        exponent -= exponent.max(axis=-1, keepdims=True)
+        values = np.exp(exponent)
+        values /= values.sum(axis=-1, keepdims=True)
+        return values
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, RBFBasis) and other.n_basis == self.n_basis
+                and other.width == self.width)
+
+    def __hash__(self) -> int:
+        return hash((self.n_basis, self.width))
+
+    def __repr__(self) -> str:
+        return f"RBFBasis(n_basis={self.n_basis}, width={self.width!r})"

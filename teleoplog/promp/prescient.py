@@ -1,0 +1,361 @@
+"""The prescient predictor: recognise, time-modulate, condition, anticipate, blend.
+
+At every tick (Appendix IV-C to IV-G):
+
+1. each new observation (send stamp s, values y) is checked (finite, not a duplicate);
+   while no motion is in progress, the end-effector speed is thresholded to detect the
+   motion onset t0 (:mod:`teleoplog.promp.segmentation`);
+2. once the first observations span ``recognition_window_ns`` after the onset, the task
+   k_hat minimising the S17 distance is recognised, alpha is estimated (S18), the task's
+   ProMPs are conditioned on those observations (S19-S22) and the reference starts to blend
+   from the delayed signal to the prediction (S27, S28);
+3. afterwards, each new observation conditions the ProMPs at t* = s - t0 (S23), with a
+   rank-1 update per observation (batched over channels; never a re-fit), updates the
+   running S17 distances, and is checked against the learned distribution: leaving the
+   learned mean by more than the learned standard deviation + 5 cm on a hand coordinate
+   switches to the delayed signal (fallback, S29);
+4. the reference is the posterior mean at (t - t0) + tau_b (S26) and the horizon the
+   following samples, one per tick.
+
+Beyond the paper: every ``refit_interval_ns`` the continuous alpha is re-estimated on all
+observations so far and the running distances re-checked (with hysteresis); a change of
+alpha or task re-conditions the new prior on all observations at once (closed form from
+sufficient statistics) and blends from the previous reference to the new prediction.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from teleoplog.blend import PolicyBlend
+from teleoplog.channels import HAND_CHANNELS
+from teleoplog.errors import ConfigError
+from teleoplog.predictors import (
+    Observation,
+    ObservationFilter,
+    PredictorConfig,
+    PredictorOutput,
+    _empty_output,
+)
+from teleoplog.promp.anticipation import anticipation_phases, phase_of
+from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
+from teleoplog.promp.model import ProMPModel
+from teleoplog.promp.recognition import RunningDistances, TaskBank
+from teleoplog.promp.segmentation import speed_between
+from teleoplog.promp.task_model import TaskModel
+from teleoplog.promp.time_modulation import continuous_alpha, discrete_alpha
+from teleoplog.promp.units import cartesian_mask
+from teleoplog.timebase import NS_PER_S
+
+
+@dataclass
+class _Blend:
+    """A blend in progress: from ``source`` (frozen, or None = the live delayed signal)
+    towards the prediction (``to_prediction``) or the delayed signal."""
+
+    blend: PolicyBlend
+    source: np.ndarray | None
+    to_prediction: bool
+    started: bool = False
+
+
+@dataclass
+class _Motion:
+    """One detected motion, from its onset."""
+
+    onset_ns: int
+    stamps: list[int] = field(default_factory=list)
+    values: list[np.ndarray] = field(default_factory=list)
+    last_moving_ns: int = 0
+    task_index: int | None = None
+    alpha: float | None = None
+    posterior: ChannelwisePosterior | JointPosterior | None = None
+    last_refit_ns: int = 0
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(seconds since onset [n], values [n, C]) of the observations so far."""
+        t_s = (np.array(self.stamps, dtype=np.int64) - self.onset_ns) / NS_PER_S
+        return t_s, np.array(self.values)
+
+
+class PrescientPredictor:
+    """The ProMP predictor of Appendix IV behind the :class:`Predictor` interface."""
+
+    def __init__(self, model: ProMPModel, config: PredictorConfig | None = None) -> None:
+        self.model = model
+        self.config = config = config or PredictorConfig()
+        self.channels = model.channels
+        if config.joint_covariance and not model.has_joint_covariance:
+            raise ConfigError("joint_covariance needs a model trained with the joint "
+                              "covariance (teleoplog train --joint-covariance)")
+        self._cartesian = cartesian_mask(self.channels)
+        self._groups = model.segmentation.groups(self.channels)
+        self._speed_threshold = model.segmentation.speed_threshold
+        self._velocity_window = model.segmentation.velocity_window_ns
+        wanted = config.fallback_channels or tuple(c for c in self.channels
+                                                    if c in HAND_CHANNELS)
+        position = {c: i for i, c in enumerate(self.channels)}
+        missing = [c for c in wanted if c not in position]
+        if missing:
+            raise ConfigError(f"fallback channels not in the model: {', '.join(missing)}")
+        self._fallback_index = np.array([position[c] for c in wanted], dtype=np.intp)
+        self._noise_var = np.where(self._cartesian, config.cartesian_noise_std,
+                                   config.posture_noise_std) ** 2
+        self._bank = TaskBank(model)
+        self.filter = ObservationFilter(len(self.channels))
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget everything: back to idle, before the first observation."""
+        self.filter.reset()
+        self.mode = "idle"
+        self._recent: deque[tuple[int, np.ndarray]] = deque()
+        self._motion: _Motion | None = None
+        self._distances = RunningDistances(self._bank)
+        self._blend: _Blend | None = None
+        self._last_reference: np.ndarray | None = None
+
+    @property
+    def counters(self):
+        """Skipped (non-finite), duplicate and out-of-order observation counts."""
+        return self.filter.counters
+
+    @property
+    def task(self) -> TaskModel | None:
+        motion = self._motion
+        if motion is None or motion.task_index is None:
+            return None
+        return self.model.tasks[motion.task_index]
+
+    # ------------------------------------------------------------------ tick
+    def step(self, now_ns: int, new_observations: list[Observation],
+             tau_b_ns: int) -> PredictorOutput:
+        """One tick: take the new observations, update the state, give the reference."""
+        for observation in new_observations:
+            accepted = self.filter.accept(observation)
+            if accepted is not None:
+                self._observe(int(observation.send_ns), accepted[0], accepted[1])
+        if self.filter.latest is None:
+            return _empty_output("idle", len(self.channels), tau_b_ns)
+        self._update_mode(now_ns, tau_b_ns)
+        return self._output(now_ns, tau_b_ns)
+
+    def _speed(self, stamp: int, values: np.ndarray) -> float:
+        """End-effector speed at the newest in-order observation (as in training)."""
+        recent = self._recent
+        recent.append((stamp, values))
+        window = self._velocity_window
+        while len(recent) > 2 and recent[1][0] <= stamp - window:
+            recent.popleft()
+        earlier_stamp, earlier_values = recent[0]
+        if earlier_stamp > stamp - window:
+            return 0.0
+        return speed_between(values, earlier_values, stamp - earlier_stamp, self._groups)
+
+    def _observe(self, stamp: int, values: np.ndarray, in_order: bool) -> None:
+        moving = in_order and self._speed(stamp, values) > self._speed_threshold
+        motion = self._motion
+        if motion is None:
+            if not moving:
+                return
+            self._motion = motion = _Motion(onset_ns=stamp, last_moving_ns=stamp)
+            self._distances.reset()
+            self.mode = "recognising"
+        if stamp < motion.onset_ns:
+            return
+        if moving:
+            motion.last_moving_ns = stamp
+        motion.stamps.append(stamp)
+        motion.values.append(values)
+        t_s = (stamp - motion.onset_ns) / NS_PER_S
+        self._distances.add(t_s, values)
+        if self.mode == "prescient":
+            task = self.model.tasks[motion.task_index]
+            phase = phase_of(stamp - motion.onset_ns, motion.alpha, task.mean_duration_ns)
+            phi = self.model.basis(phase)
+            motion.posterior.condition(phi, values)                         # S19-S23
+            if self._diverges(task, phi[None, :], values[None, :]):
+                self._start_fallback()
+
+    def _diverges(self, task: TaskModel, phi: np.ndarray, values: np.ndarray) -> bool:
+        """The S29 trigger: |y - mean| > std + margin on a fallback channel (prior, learned)."""
+        index = self._fallback_index
+        if len(index) == 0:
+            return False
+        mean = phi @ task.weight_mean[index].T                               # [n, F]
+        variance = np.einsum("ni,fij,nj->nf", phi, task.weight_cov[index], phi)
+        limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
+        return bool(np.any(np.abs(values[:, index] - mean) > limit))
+
+    def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
+        motion = self._motion
+        if motion is None:
+            return
+        latest = self.filter.latest.send_ns
+        resting = latest - motion.last_moving_ns >= self.config.rest_duration_ns
+        if self.mode == "recognising":
+            if resting:
+                self._end_motion()
+            elif (latest - motion.onset_ns >= self.config.recognition_window_ns
+                  and len(motion.stamps) >= self.config.min_recognition_observations):
+                self._recognise(now_ns, tau_b_ns)
+        elif self.mode == "prescient":
+            task = self.model.tasks[motion.task_index]
+            phase = phase_of(latest - motion.onset_ns, motion.alpha, task.mean_duration_ns)
+            pause = latest - motion.last_moving_ns
+            if resting and (phase >= self.config.end_phase or pause >= self.config.max_pause_ns):
+                self._hand_back("delayed")
+            elif phase < 1.0 and latest - motion.last_refit_ns >= self.config.refit_interval_ns:
+                self._refit(now_ns, tau_b_ns)
+        elif self.mode in ("fallback", "delayed") and resting and self._blend is None:
+            self._end_motion()
+
+    def _end_motion(self) -> None:
+        self._motion = None
+        self.mode = "idle"
+
+    def _estimate_alpha(self, task: TaskModel, t_s: np.ndarray, y: np.ndarray) -> float:
+        """alpha_hat (S18): discrete over S_alpha,k, or continuous."""
+        estimate = continuous_alpha if self.config.alpha_mode == "continuous" else discrete_alpha
+        return estimate(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
+                        self.model.basis, self._bank.inv_scales)
+
+    def _condition_all(self, motion: _Motion, t_s: np.ndarray, y: np.ndarray) -> None:
+        """A fresh posterior of the motion's task on all its observations (closed form)."""
+        task = self.model.tasks[motion.task_index]
+        if self.config.joint_covariance:
+            posterior = JointPosterior(task.weight_mean, task.joint_weight_cov, self._noise_var)
+        else:
+            posterior = ChannelwisePosterior(task.weight_mean, task.weight_cov, self._noise_var)
+        phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+        posterior.condition_batch(self.model.basis(phases), y)
+        motion.posterior = posterior
+
+    def _recognise(self, now_ns: int, tau_b_ns: int) -> None:
+        """S17 on the first observations, then S18, S19-S23 and the S27 blend."""
+        motion = self._motion
+        distances = self._distances.distances
+        motion.task_index = int(np.argmin(distances))                        # S17
+        task = self.model.tasks[motion.task_index]
+        t_s, y = motion.arrays()
+        motion.alpha = self._estimate_alpha(task, t_s, y)                   # S18
+        motion.last_refit_ns = self.filter.latest.send_ns
+        phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+        if self._diverges(task, self.model.basis(phases), y):
+            self.mode = "fallback"
+            return
+        self._condition_all(motion, t_s, y)
+        self.mode = "prescient"
+        predicted = self._predict(now_ns, tau_b_ns)[0]
+        delayed = self.filter.latest.values
+        source = None if self._blend is None else self._mix_current(delayed, predicted)
+        self._new_blend(delayed if source is None else source, predicted, source,
+                        to_prediction=True)
+
+    def _refit(self, now_ns: int, tau_b_ns: int) -> None:
+        """Re-check the task (hysteresis) and re-estimate alpha on all observations."""
+        motion = self._motion
+        motion.last_refit_ns = self.filter.latest.send_ns
+        t_s, y = motion.arrays()
+        task_index = motion.task_index
+        ratio = self.config.task_switch_ratio
+        distances = self._distances.distances
+        best = int(np.argmin(distances))
+        if ratio is not None and best != task_index and \
+                distances[best] < ratio * distances[task_index]:
+            task_index = best
+        task = self.model.tasks[task_index]
+        if task_index == motion.task_index and self.config.alpha_mode == "discrete":
+            return
+        alpha = self._estimate_alpha(task, t_s, y)
+        if task_index == motion.task_index and \
+                abs(alpha - motion.alpha) <= self.config.alpha_tolerance * motion.alpha:
+            return
+        previous = self._last_reference
+        motion.task_index, motion.alpha = task_index, alpha
+        self._condition_all(motion, t_s, y)
+        predicted = self._predict(now_ns, tau_b_ns)[0]
+        self._new_blend(previous, predicted, previous.copy(), to_prediction=True)
+
+    def _start_fallback(self) -> None:
+        """S29: blend from the last reference (frozen) to the delayed signal."""
+        self._hand_back("fallback")
+
+    def _hand_back(self, mode: str) -> None:
+        self.mode = mode
+        previous = self._last_reference
+        self._new_blend(previous, self.filter.latest.values, previous.copy(),
+                        to_prediction=False)
+
+    def _new_blend(self, start: np.ndarray, target: np.ndarray, source: np.ndarray | None,
+                   to_prediction: bool) -> None:
+        blend = PolicyBlend(start, target, self._cartesian, self.config.blend_min_ticks,
+                            self.config.blend_max_ticks)
+        self._blend = _Blend(blend=blend, source=source, to_prediction=to_prediction)
+
+    def _mix_current(self, delayed: np.ndarray, predicted: np.ndarray | None) -> np.ndarray:
+        """The reference the current blend gives (for a blend replaced mid-way)."""
+        current = self._blend
+        source = delayed if current.source is None else current.source
+        target = predicted if current.to_prediction and predicted is not None else delayed
+        return current.blend.mix(source, target)
+
+    # ------------------------------------------------------------------ output
+    def _predict(self, now_ns: int, tau_b_ns: int) -> np.ndarray:
+        """Posterior mean at the reference phase and the horizon phases [1 + H, C] (S26)."""
+        motion = self._motion
+        task = self.model.tasks[motion.task_index]
+        phases = anticipation_phases(now_ns, motion.onset_ns, tau_b_ns, motion.alpha,
+                                     task.mean_duration_ns, self.config.horizon_ticks)
+        return motion.posterior.mean_at(self.model.basis(phases))
+
+    def _output(self, now_ns: int, tau_b_ns: int) -> PredictorOutput:
+        latest = self.filter.latest
+        delayed = latest.values
+        c = len(self.channels)
+        horizon_ticks = self.config.horizon_ticks
+        samples = None
+        predicted = None
+        if self.mode == "prescient":
+            samples = self._predict(now_ns, tau_b_ns)
+            predicted = samples[0]
+        state = self._blend
+        if state is not None:
+            if state.started:
+                state.blend.advance()
+            state.started = True
+        if state is None:
+            if predicted is not None:
+                reference, horizon, beta = predicted.copy(), samples[1:], np.ones(c)
+            else:
+                reference, horizon, beta = delayed.copy(), None, np.zeros(c)
+        else:
+            blend = state.blend
+            source = delayed if state.source is None else state.source
+            target = predicted if state.to_prediction and predicted is not None else delayed
+            reference = blend.mix(source, target)
+            future = blend.future_betas(horizon_ticks)
+            if state.to_prediction and predicted is not None:
+                horizon = source + future * (samples[1:] - source)
+                beta = blend.beta.copy() if state.source is None else np.ones(c)
+            else:
+                horizon = source + future * (delayed - source)
+                beta = 1.0 - blend.beta
+            if blend.done:
+                self._blend = None
+        if horizon is None:
+            horizon = np.tile(reference, (horizon_ticks, 1))
+        self._last_reference = reference
+        task = self.task
+        motion = self._motion
+        return PredictorOutput(
+            reference=reference, delayed=delayed.copy(),
+            predicted=None if predicted is None else predicted.copy(), horizon=horizon,
+            mode=self.mode, task=None if task is None else task.name,
+            task_distances=self._distances.as_dict() if motion is not None else {},
+            alpha=None if motion is None else motion.alpha, beta=beta,
+            tau_f_ns=self.filter.tau_f_ns, tau_b_ns=tau_b_ns)

@@ -1,0 +1,82 @@
+"""Recognising the task being performed from the first delayed observations (S17).
+
+S17 sums, over the N channels and the n_obs first observations, the absolute difference
+between the observation and the task's prior mean (modulated to the mean duration). The
+channels are in metres and in radians, so we divide each channel's differences by its
+scale (the standard deviation of the channel over the training motions, floored at 1 cm or
+1 deg; see :func:`teleoplog.promp.training.channel_scales`) and average instead of summing
+(this changes no argmin and makes the distance a comparable, unit-free confidence: about
+how many "typical channel excursions" the observation is away from the task's mean).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teleoplog.promp.basis import RBFBasis
+from teleoplog.promp.model import ProMPModel
+
+
+class TaskBank:
+    """All tasks' prior means stacked, for vectorised S17 over tasks."""
+
+    def __init__(self, model: ProMPModel) -> None:
+        self.names = model.task_names
+        self.basis: RBFBasis = model.basis
+        self.means = np.stack([t.weight_mean for t in model.tasks])        # [K, C, m]
+        self.durations_s = np.array([t.mean_duration_s for t in model.tasks])
+        self.inv_scales = 1.0 / model.channel_scales
+
+    def phases(self, t_s: np.ndarray | float, alphas: np.ndarray | None = None) -> np.ndarray:
+        """Phases [K, ...] of times since onset, each task modulated by its alpha (1 = mean)."""
+        rate = (alphas if alphas is not None else 1.0) / self.durations_s
+        return np.clip(np.multiply.outer(rate, t_s), 0.0, 1.0)
+
+    def residuals(self, t_s: np.ndarray, y: np.ndarray,
+                  alphas: np.ndarray | None = None) -> np.ndarray:
+        """|y_n(t) - Phi_t mu_n,k| / scale_n for every task, time and channel: [K, n, C]."""
+        phi = self.basis(self.phases(t_s, alphas))                          # [K, n, m]
+        predicted = np.matmul(phi, np.swapaxes(self.means, 1, 2))           # [K, n, C]
+        return np.abs(y - predicted) * self.inv_scales
+
+    def distances(self, t_s: np.ndarray, y: np.ndarray,
+                  alphas: np.ndarray | None = None) -> np.ndarray:
+        """The normalised S17 distance of every task [K] (mean over times and channels)."""
+        return self.residuals(t_s, y, alphas).mean(axis=(1, 2))
+
+
+class RunningDistances:
+    """S17 distances kept up to date as observations arrive (a running mean per task)."""
+
+    def __init__(self, bank: TaskBank) -> None:
+        self.bank = bank
+        self.sums = np.zeros(len(bank.names))
+        self.count = 0
+
+    def reset(self) -> None:
+        self.sums[:] = 0.0
+        self.count = 0
+
+    def add_batch(self, t_s: np.ndarray, y: np.ndarray) -> None:
+        if len(t_s):
+            self.sums += self.bank.residuals(t_s, y).mean(axis=2).sum(axis=1)
+            self.count += len(t_s)
+
+    def add(self, t_s: float, y: np.ndarray) -> None:
+        phi = self.bank.basis(self.bank.phases(t_s))                        # [K, m]
+        predicted = np.einsum("km,kcm->kc", phi, self.bank.means)
+        self.sums += (np.abs(y - predicted) * self.bank.inv_scales).mean(axis=1)
+        self.count += 1
+
+    @property
+    def distances(self) -> np.ndarray:
+        return self.sums / max(self.count, 1)
+
+    def as_dict(self) -> dict[str, float]:
+        return dict(zip(self.bank.names, self.distances.tolist(), strict=True))
+
+
+def recognise(bank: TaskBank, t_s: np.ndarray, y: np.ndarray) -> tuple[int, np.ndarray]:
+    """k_hat = argmin_k of the S17 distance, with every task at its mean duration."""
+    distances = bank.distances(t_s, y)
+    return int(np.argmin(distances)), distances

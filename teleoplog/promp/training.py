@@ -1,0 +1,128 @@
+"""From demonstrations to a :class:`ProMPModel` (Appendix IV-B, S13-S16, S18's S_alpha)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from teleoplog.errors import ConfigError
+from teleoplog.promp.basis import DEFAULT_N_BASIS, RBFBasis
+from teleoplog.promp.demonstration import Demonstration
+from teleoplog.promp.learning import (
+    DEFAULT_RIDGE,
+    per_channel_statistics,
+    ridge_weights,
+    weight_mean_and_covariance,
+)
+from teleoplog.promp.model import ProMPModel
+from teleoplog.promp.segmentation import SegmentationConfig, detect_motion
+from teleoplog.promp.task_model import TaskModel
+from teleoplog.promp.units import cartesian_mask
+
+CARTESIAN_SCALE_FLOOR = 0.01
+"""m: the smallest normalisation of a Cartesian channel in the S17/S18 distances."""
+POSTURE_SCALE_FLOOR = float(np.deg2rad(1.0))
+"""rad: the smallest normalisation of a posture channel in the S17/S18 distances."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Options of :func:`train_model`.
+
+    ``n_basis`` m and ``width`` h of the S13 basis (``None``: the centre spacing 1/(m-1)),
+    ``ridge`` lambda of S15, ``joint_covariance``: also learn the full covariance of all
+    channels' weights (beyond the paper, which has one independent ProMP per channel),
+    ``segmentation``: the onset/end detector (it is stored in the model and reused online),
+    ``min_demonstrations`` per task.
+    """
+
+    n_basis: int = DEFAULT_N_BASIS
+    width: float | None = None
+    ridge: float = DEFAULT_RIDGE
+    joint_covariance: bool = False
+    segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
+    min_demonstrations: int = 2
+
+
+@dataclass(frozen=True)
+class MotionSegment:
+    """A demonstration cut from motion onset to motion end, with its phase (v in [0, 1])."""
+
+    phases: np.ndarray
+    values: np.ndarray
+    duration_ns: int
+
+
+def segment_demonstration(demo: Demonstration, channels: tuple[str, ...],
+                          segmentation: SegmentationConfig, min_samples: int) -> MotionSegment:
+    """Cut the rest before onset and after the end; phase 0 = onset, 1 = end."""
+    values = demo.on_channels(channels)
+    name = f"demonstration {demo.source or '?'} of task {demo.task!r}"
+    bounds = detect_motion(demo.stamps_ns, values, channels, segmentation)
+    if bounds is None:
+        raise ConfigError(f"{name}: no motion detected (end-effector speed never exceeds "
+                          f"{segmentation.speed_threshold} m/s)")
+    onset, end = bounds
+    if end - onset + 1 < min_samples:
+        raise ConfigError(f"{name}: the motion has {end - onset + 1} samples, fewer than the "
+                          f"{min_samples} basis functions")
+    stamps = demo.stamps_ns[onset:end + 1]
+    duration = int(stamps[-1] - stamps[0])
+    phases = (stamps - stamps[0]).astype(np.float64) / duration
+    return MotionSegment(phases=phases, values=values[onset:end + 1], duration_ns=duration)
+
+
+def train_model(demonstrations: Sequence[Demonstration],
+                config: TrainConfig | None = None) -> ProMPModel:
+    """Learn one :class:`TaskModel` per task from its demonstrations (S15, S16).
+
+    The channels are those of the first demonstration (the others are re-ordered onto them).
+    For each demonstration, the motion is cut from its onset to its end and mapped to the
+    phase v in [0, 1]; the weights of every channel are fitted by ridge regression (S15),
+    and their mean and covariance form the ProMP (S16). Each task keeps the durations of
+    its motions and S_alpha,k = {mean duration / duration_i} (S18).
+    """
+    config = config or TrainConfig()
+    if not demonstrations:
+        raise ConfigError("no demonstrations to train on")
+    basis = RBFBasis(config.n_basis, config.width)
+    channels = demonstrations[0].channels
+    by_task: dict[str, list[Demonstration]] = {}
+    for demo in demonstrations:
+        by_task.setdefault(demo.task, []).append(demo)
+    tasks = []
+    all_values = []
+    for name in sorted(by_task):
+        demos = by_task[name]
+        if len(demos) < config.min_demonstrations:
+            raise ConfigError(f"task {name!r} has {len(demos)} demonstration(s); at least "
+                              f"{config.min_demonstrations} are needed")
+        segments = [segment_demonstration(d, channels, config.segmentation, basis.n_basis)
+                    for d in demos]
+        weights = np.stack([ridge_weights(s.phases, s.values, basis, config.ridge)
+                            for s in segments])  # [D, C, m]
+        mean, cov = per_channel_statistics(weights)
+        joint_cov = None
+        if config.joint_covariance:
+            _, joint_cov = weight_mean_and_covariance(weights.reshape(len(segments), -1))
+        durations = np.array([s.duration_ns for s in segments], dtype=np.int64)
+        alphas = durations.mean() / durations
+        tasks.append(TaskModel(name=name, channels=channels, weight_mean=mean,
+                               weight_cov=cov, alphas=alphas, durations_ns=durations,
+                               joint_weight_cov=joint_cov,
+                               sources=tuple(d.source for d in demos)))
+        all_values.extend(s.values for s in segments)
+    return ProMPModel(channels=channels, basis=basis, tasks=tuple(tasks),
+                      channel_scales=channel_scales(np.concatenate(all_values), channels),
+                      segmentation=config.segmentation, ridge=config.ridge,
+                      training_files=tuple(sorted({d.source for d in demonstrations
+                                                   if d.source})))
+
+
+def channel_scales(values: np.ndarray, channels: Sequence[str]) -> np.ndarray:
+    """Per-channel normalisation of the S17/S18 distances: the standard deviation of the
+    channel over all training motions, floored at 1 cm (Cartesian) or 1 deg (posture)."""
+    floor = np.where(cartesian_mask(channels), CARTESIAN_SCALE_FLOOR, POSTURE_SCALE_FLOOR)
+    return np.maximum(values.std(axis=0), floor)
