@@ -10,7 +10,7 @@ Our reading of S28: i counts the ticks since the switch and Delta y_n is the ini
 difference |target - source| of channel n expressed in mm (Cartesian channels) or in tenths
 of a degree (postures), rounded up to a whole number of ticks; so a 5 cm jump is blended
 over 50 ticks (0.5 s at 100 Hz). The duration is clamped to [min_ticks, max_ticks] (default
-10 and 300 ticks, 0.1 s and 3 s) so that a tiny difference still blends smoothly and a huge
+10 and 100 ticks, 0.1 s and 1 s) so that a tiny difference still blends smoothly and a huge
 one does not take forever. The raw sigmoid is 0.0025 at i = 0 and 0.9975 at i = Delta y_n;
 we rescale it affinely to be exactly 0 at the switch and exactly 1 at the end, so the
 output is continuous at both ends, and beta stays in [0, 1].
@@ -34,7 +34,7 @@ MM = 1e-3
 DECI_DEGREE = math.radians(0.1)
 """rad: the unit of Delta y for postural channels (S28)."""
 DEFAULT_MIN_TICKS = 10
-DEFAULT_MAX_TICKS = 300
+DEFAULT_MAX_TICKS = 100
 
 _SIGMOID_AT_START = 1.0 / (1.0 + math.exp(BETA_STEEPNESS / 2))
 _SIGMOID_SPAN = 1.0 - 2.0 * _SIGMOID_AT_START

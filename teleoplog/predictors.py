@@ -112,7 +112,7 @@ class PredictorConfig:
     fallback_margin: float = 0.05
     fallback_channels: tuple[str, ...] | None = None
     blend_min_ticks: int = 10
-    blend_max_ticks: int = 300
+    blend_max_ticks: int = 100
     rest_duration_ns: int = 300_000_000
     end_phase: float = 0.9
     max_pause_ns: int = 2 * NS_PER_S

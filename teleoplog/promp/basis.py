@@ -8,6 +8,7 @@ from teleoplog.errors import ConfigError
 
 DEFAULT_N_BASIS = 25
 """Default number m of basis functions."""
+_TINY = 1e-250
 
 
 class RBFBasis:
@@ -33,10 +34,16 @@ class RBFBasis:
 
     def __call__(self, phase: float | np.ndarray) -> np.ndarray:
         """Basis values at ``phase`` (scalar -> [m], array [...] -> [..., m]) (S13)."""
-        offset = np.subtract.outer(phase, self.centres)
-        # Subtracting the smallest exponent keeps the sum away from 0 far outside [0, 1].
-        exponent = offset * offset
+        exponent = np.subtract.outer(phase, self.centres)
+        np.square(exponent, out=exponent)
         exponent *= -self._half_inv_var
+        values = np.exp(exponent)
+        total = values.sum(axis=-1, keepdims=True)
+        if np.all(total > _TINY):
+            values /= total
+            return values
+        # Far outside [0, 1] (or with a tiny width) every exponential may underflow:
+        # subtracting the largest exponent first keeps the normalisation finite.
         exponent -= exponent.max(axis=-1, keepdims=True)
         values = np.exp(exponent)
         values /= values.sum(axis=-1, keepdims=True)

@@ -8,8 +8,9 @@ rank-1 Kalman step:
     mu <- mu + L (y* - phi^T mu)                                               (S20)
     Sigma <- Sigma - L phi^T Sigma = Sigma - s s^T / d                         (S21)
 
-The covariance update is computed as (s_i s_j) / d, which is exactly symmetric in floating
-point; d >= sigma_y^2 > 0 keeps it positive semi-definite. All channels share the phase of
+The covariance downdate s s^T / d is kept as the symmetric product u u^T of u = s / sqrt(d)
+(the folded sum is symmetrised); d >= sigma_y^2 > 0 keeps the covariance positive
+semi-definite. All channels share the phase of
 an observation, so the update is batched over channels (stacked [C, m] means and [C, m, m]
 covariances). Conditioning on n observations one by one gives the closed-form batch
 posterior; :meth:`ChannelwisePosterior.condition_batch` computes that posterior directly
@@ -28,54 +29,91 @@ import numpy as np
 
 
 class ChannelwisePosterior:
-    """Independent per-channel weight posteriors (the paper's one ProMP per channel)."""
+    """Independent per-channel weight posteriors (the paper's one ProMP per channel).
 
-    def __init__(self, mean: np.ndarray, cov: np.ndarray, noise_var: np.ndarray) -> None:
+    For speed, the rank-1 covariance downdates are deferred: Sigma = Sigma_base - U^T U with
+    the rows u_k = s_k / sqrt(d_k) of the pending updates (at most ``pending_capacity``),
+    folded into Sigma_base by one batched matrix product when the buffer is full. Sigma phi
+    is then Sigma_base phi - U^T (U phi), which is the same number as with eager updates.
+    """
+
+    def __init__(self, mean: np.ndarray, cov: np.ndarray, noise_var: np.ndarray,
+                 pending_capacity: int = 16) -> None:
         self.prior_mean = np.array(mean, dtype=np.float64)
         self.prior_cov = np.array(cov, dtype=np.float64)
         self.noise_var = np.array(noise_var, dtype=np.float64)
+        n_channels, n_basis = self.prior_mean.shape
         self.mean = self.prior_mean.copy()
-        self.cov = self.prior_cov.copy()
+        self._base = self.prior_cov.copy()
+        self._flat_base = self._base.reshape(n_channels * n_basis, n_basis)
+        self._pending = np.empty((n_channels, max(int(pending_capacity), 1), n_basis))
+        self._n_pending = 0
         self.n_conditioned = 0
-        self._outer = np.empty_like(self.cov)
+
+    @property
+    def cov(self) -> np.ndarray:
+        """The posterior covariances [C, m, m] (folds the pending downdates in)."""
+        self._flush()
+        return self._base
 
     def reset(self) -> None:
         """Back to the prior."""
         np.copyto(self.mean, self.prior_mean)
-        np.copyto(self.cov, self.prior_cov)
+        np.copyto(self._base, self.prior_cov)
+        self._n_pending = 0
         self.n_conditioned = 0
+
+    def _flush(self) -> None:
+        n = self._n_pending
+        if n:
+            rows = self._pending[:, :n]
+            downdate = np.matmul(np.swapaxes(rows, 1, 2), rows)            # U^T U [C, m, m]
+            downdate += np.swapaxes(downdate, 1, 2)
+            downdate *= 0.5
+            self._base -= downdate
+            self._n_pending = 0
+
+    def _cov_phi(self, phi: np.ndarray) -> np.ndarray:
+        """Sigma phi [C, m] for every channel."""
+        s = (self._flat_base @ phi).reshape(self.mean.shape)
+        n = self._n_pending
+        if n:
+            rows = self._pending[:, :n]                                     # [C, n, m]
+            s -= np.matmul(np.matmul(rows, phi)[:, None, :], rows)[:, 0, :]
+        return s
 
     def condition(self, phi: np.ndarray, y: np.ndarray) -> None:
         """Rank-1 Bayes update of every channel on one observation y [C] at phi [m]."""
-        s = np.matmul(self.cov, phi)                       # [C, m]  Sigma phi
-        d = np.matmul(s, phi)                              # [C]     phi^T Sigma phi
+        s = self._cov_phi(phi)                                 # S22: Sigma phi
+        d = s @ phi                                            # phi^T Sigma phi
         d += self.noise_var
-        innovation = y - np.matmul(self.mean, phi)         # [C]
+        innovation = y - self.mean @ phi
         innovation /= d
-        self.mean += s * innovation[:, None]               # S20
-        outer = self._outer
-        np.multiply(s[:, :, None], s[:, None, :], out=outer)
-        outer /= d[:, None, None]
-        self.cov -= outer                                  # S21
+        self.mean += s * innovation[:, None]                   # S20
+        s /= np.sqrt(d)[:, None]
+        self._pending[:, self._n_pending] = s                  # S21: Sigma -= s s^T / d
+        self._n_pending += 1
+        if self._n_pending == self._pending.shape[1]:
+            self._flush()
         self.n_conditioned += 1
 
     def condition_batch(self, phi: np.ndarray, y: np.ndarray) -> None:
         """Closed-form update on n observations at once: phi [n, m], y [n, C]."""
         if len(phi) == 0:
             return
-        a = phi.T @ phi                                    # [m, m]
-        b = (phi.T @ y).T                                  # [C, m]
+        self._flush()
+        a = phi.T @ phi                                        # [m, m]
+        b = (phi.T @ y).T                                      # [C, m]
         m = a.shape[0]
-        cov = self.cov
-        a_cov = np.matmul(a, cov)                          # [C, m, m]  A Sigma
+        cov = self._base
+        a_cov = np.matmul(a, cov)                              # [C, m, m]  A Sigma
         big_m = a_cov + self.noise_var[:, None, None] * np.eye(m)
         rhs = np.concatenate([(b - self.mean @ a.T)[:, :, None], a_cov], axis=2)
-        solved = np.linalg.solve(big_m, rhs)               # M^-1 [b - A mu, A Sigma]
+        solved = np.linalg.solve(big_m, rhs)                   # M^-1 [b - A mu, A Sigma]
         correction = np.matmul(cov, solved)
-        self.mean = self.mean + correction[:, :, 0]
+        self.mean += correction[:, :, 0]
         new_cov = cov - correction[:, :, 1:]
-        self.cov = 0.5 * (new_cov + np.swapaxes(new_cov, 1, 2))
-        self._outer = np.empty_like(self.cov)
+        np.copyto(self._base, 0.5 * (new_cov + np.swapaxes(new_cov, 1, 2)))
         self.n_conditioned += len(phi)
 
     def mean_at(self, phi: np.ndarray) -> np.ndarray:
@@ -84,7 +122,7 @@ class ChannelwisePosterior:
 
     def std_at(self, phi: np.ndarray) -> np.ndarray:
         """Posterior standard deviation of each channel at phi [m] -> [C]."""
-        variance = np.matmul(np.matmul(self.cov, phi), phi)
+        variance = self._cov_phi(phi) @ phi
         return np.sqrt(np.maximum(variance, 0.0))
 
 

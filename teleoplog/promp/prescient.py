@@ -59,6 +59,8 @@ class _Blend:
     blend: PolicyBlend
     source: np.ndarray | None
     to_prediction: bool
+    source_weight: np.ndarray
+    """The weight of the prediction in the source (0 for the delayed signal)."""
     started: bool = False
 
 
@@ -105,6 +107,12 @@ class PrescientPredictor:
         self._noise_var = np.where(self._cartesian, config.cartesian_noise_std,
                                    config.posture_noise_std) ** 2
         self._bank = TaskBank(model)
+        index = self._fallback_index
+        self._fallback_priors = [
+            (np.ascontiguousarray(t.weight_mean[index]),
+             np.ascontiguousarray(t.weight_cov[index]).reshape(len(index) * model.basis.n_basis,
+                                                             -1))
+            for t in model.tasks]
         self.filter = ObservationFilter(len(self.channels))
         self.reset()
 
@@ -118,6 +126,7 @@ class PrescientPredictor:
         self._distances = RunningDistances(self._bank)
         self._blend: _Blend | None = None
         self._last_reference: np.ndarray | None = None
+        self._last_beta = np.zeros(len(self.channels))
 
     @property
     def counters(self):
@@ -178,18 +187,22 @@ class PrescientPredictor:
             phase = phase_of(stamp - motion.onset_ns, motion.alpha, task.mean_duration_ns)
             phi = self.model.basis(phase)
             motion.posterior.condition(phi, values)                         # S19-S23
-            if self._diverges(task, phi[None, :], values[None, :]):
+            if self._diverges(motion.task_index, phi[None, :], values[None, :]):
                 self._start_fallback()
 
-    def _diverges(self, task: TaskModel, phi: np.ndarray, values: np.ndarray) -> bool:
-        """The S29 trigger: |y - mean| > std + margin on a fallback channel (prior, learned)."""
-        index = self._fallback_index
-        if len(index) == 0:
+    def _diverges(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> bool:
+        """The S29 trigger: |y - mean| > std + margin on a fallback channel (prior, learned).
+
+        ``phi`` [n, m] and ``values`` [n, C] of n observations.
+        """
+        if len(self._fallback_index) == 0:
             return False
-        mean = phi @ task.weight_mean[index].T                               # [n, F]
-        variance = np.einsum("ni,fij,nj->nf", phi, task.weight_cov[index], phi)
+        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
+        mean = phi @ mean_w.T                                       # [n, F]
+        cov_phi = (phi @ flat_cov.T).reshape(len(phi), len(mean_w), -1)  # [n, F, m]
+        variance = np.einsum("nfi,ni->nf", cov_phi, phi)
         limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
-        return bool(np.any(np.abs(values[:, index] - mean) > limit))
+        return bool(np.any(np.abs(values[:, self._fallback_index] - mean) > limit))
 
     def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
         motion = self._motion
@@ -245,7 +258,7 @@ class PrescientPredictor:
         motion.alpha = self._estimate_alpha(task, t_s, y)                   # S18
         motion.last_refit_ns = self.filter.latest.send_ns
         phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
-        if self._diverges(task, self.model.basis(phases), y):
+        if self._diverges(motion.task_index, self.model.basis(phases), y):
             self.mode = "fallback"
             return
         self._condition_all(motion, t_s, y)
@@ -295,7 +308,9 @@ class PrescientPredictor:
                    to_prediction: bool) -> None:
         blend = PolicyBlend(start, target, self._cartesian, self.config.blend_min_ticks,
                             self.config.blend_max_ticks)
-        self._blend = _Blend(blend=blend, source=source, to_prediction=to_prediction)
+        weight = np.zeros(len(self.channels)) if source is None else self._last_beta.copy()
+        self._blend = _Blend(blend=blend, source=source, to_prediction=to_prediction,
+                             source_weight=weight)
 
     def _mix_current(self, delayed: np.ndarray, predicted: np.ndarray | None) -> np.ndarray:
         """The reference the current blend gives (for a blend replaced mid-way)."""
@@ -339,17 +354,19 @@ class PrescientPredictor:
             target = predicted if state.to_prediction and predicted is not None else delayed
             reference = blend.mix(source, target)
             future = blend.future_betas(horizon_ticks)
+            weight = state.source_weight
             if state.to_prediction and predicted is not None:
                 horizon = source + future * (samples[1:] - source)
-                beta = blend.beta.copy() if state.source is None else np.ones(c)
+                beta = weight + blend.beta * (1.0 - weight)
             else:
                 horizon = source + future * (delayed - source)
-                beta = 1.0 - blend.beta
+                beta = weight * (1.0 - blend.beta)
             if blend.done:
                 self._blend = None
         if horizon is None:
             horizon = np.tile(reference, (horizon_ticks, 1))
         self._last_reference = reference
+        self._last_beta = beta
         task = self.task
         motion = self._motion
         return PredictorOutput(

@@ -20,8 +20,8 @@ from teleoplog.channels import HAND_CHANNELS
 from teleoplog.errors import ConfigError
 from teleoplog.timebase import NS_PER_S
 
-DEFAULT_SPEED_THRESHOLD = 0.1
-"""m/s: a hand moving faster than 10 cm/s is moving (a resting hand's noise is far below)."""
+DEFAULT_SPEED_THRESHOLD = 0.05
+"""m/s: a hand moving faster than 5 cm/s is moving (a resting hand's noise stays below)."""
 DEFAULT_VELOCITY_WINDOW_NS = 100_000_000
 """The backward-difference window of the velocity estimate (100 ms, 10 samples at 100 Hz)."""
 
