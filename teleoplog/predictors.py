@@ -33,6 +33,7 @@ if TYPE_CHECKING:
     from teleoplog.promp.model import ProMPModel
 
 PREDICTOR_KINDS = ("promp", "delayed", "constant-velocity")
+ALPHA_MODES = ("likelihood", "continuous", "discrete")
 MODES = ("idle", "delayed", "recognising", "prescient", "fallback")
 """idle: no observation yet, or no motion in progress (reference = delayed observation);
 delayed: a delayed-only reference (the delayed baseline; or the prescient predictor handing
@@ -105,7 +106,7 @@ class PredictorConfig:
     min_recognition_observations: int = 10
     cartesian_noise_std: float = 0.002
     posture_noise_std: float = 0.005
-    alpha_mode: str = "continuous"
+    alpha_mode: str = "likelihood"
     refit_interval_ns: int = NS_PER_S // 2
     alpha_tolerance: float = 0.01
     task_switch_ratio: float | None = 0.7
@@ -126,8 +127,8 @@ class PredictorConfig:
             raise ConfigError("the recognition window and observation count must be positive")
         if not (self.cartesian_noise_std > 0 and self.posture_noise_std > 0):
             raise ConfigError("observation noise standard deviations must be positive")
-        if self.alpha_mode not in ("discrete", "continuous"):
-            raise ConfigError(f"alpha_mode must be 'discrete' or 'continuous', "
+        if self.alpha_mode not in ALPHA_MODES:
+            raise ConfigError(f"alpha_mode must be one of {', '.join(ALPHA_MODES)}, "
                               f"got {self.alpha_mode!r}")
         if not 1 <= self.blend_min_ticks <= self.blend_max_ticks:
             raise ConfigError("need 1 <= blend_min_ticks <= blend_max_ticks")

@@ -46,7 +46,7 @@ from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import RunningDistances, TaskBank
 from teleoplog.promp.segmentation import speed_between
 from teleoplog.promp.task_model import TaskModel
-from teleoplog.promp.time_modulation import continuous_alpha, discrete_alpha
+from teleoplog.promp.time_modulation import continuous_alpha, discrete_alpha, likelihood_alpha
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S
 
@@ -232,8 +232,13 @@ class PrescientPredictor:
         self.mode = "idle"
 
     def _estimate_alpha(self, task: TaskModel, t_s: np.ndarray, y: np.ndarray) -> float:
-        """alpha_hat (S18): discrete over S_alpha,k, or continuous."""
-        estimate = continuous_alpha if self.config.alpha_mode == "continuous" else discrete_alpha
+        """alpha_hat: S18 over S_alpha,k ("discrete"), S18's objective over a continuous
+        range ("continuous"), or the maximum marginal likelihood ("likelihood")."""
+        mode = self.config.alpha_mode
+        if mode == "likelihood":
+            return likelihood_alpha(task.alphas, t_s, y, task.weight_mean, task.weight_cov,
+                                    task.mean_duration_s, self.model.basis, self._noise_var)
+        estimate = continuous_alpha if mode == "continuous" else discrete_alpha
         return estimate(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
                         self.model.basis, self._bank.inv_scales)
 

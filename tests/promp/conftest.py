@@ -1,123 +1,10 @@
-"""Synthetic demonstrations for the ProMP tests: minimum-jerk motions with task shapes.
-
-Each task moves some channels from the home posture to a task-specific goal along a
-minimum-jerk profile, with a task-specific mid-motion bump; every demonstration varies its
-goal (about +-10 % of each displacement), its speed (duration +-15 %), the rest before the
-motion (0.5-1 s) and carries measurement noise. ``replay`` drives a predictor tick by tick
-with a constant forward delay, like the lead's replay loop.
-"""
+"""Fixtures of the ProMP tests (the generator is in synthetic_promp.py)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
-
-from teleoplog.channels import REFERENCE_CHANNELS
-from teleoplog.home import home_vector
-from teleoplog.predictors import Observation
-from teleoplog.promp import Demonstration
-from teleoplog.timebase import NS_PER_S, TICK_NS
-
-CHANNELS = REFERENCE_CHANNELS
-RATE_HZ = 100
-
-# Per task: (displacement at the goal, amplitude of a sin(pi tau) bump) for some channels.
-TASK_SHAPES: dict[str, dict[str, tuple[float, float]]] = {
-    "reach_high": {"r_hand_x": (0.25, 0.0), "r_hand_y": (0.05, 0.0), "r_hand_z": (0.30, 0.05),
-                   "r_elbow": (-0.6, 0.0), "r_shoulder_yaw": (0.3, 0.1),
-                   "torso_pitch": (0.05, 0.0), "neck_pitch": (-0.2, 0.0)},
-    "reach_low": {"r_hand_x": (0.20, 0.05), "r_hand_y": (-0.05, 0.0), "r_hand_z": (-0.30, 0.0),
-                  "torso_pitch": (0.4, 0.0), "waist_z": (-0.05, 0.0), "com_x": (0.03, 0.0),
-                  "neck_pitch": (0.3, 0.0), "r_elbow": (-0.3, 0.0)},
-    "pick_box": {"r_hand_x": (0.15, 0.0), "r_hand_z": (-0.25, -0.05), "r_hand_y": (0.06, 0.0),
-                 "l_hand_x": (0.15, 0.0), "l_hand_z": (-0.25, -0.05), "l_hand_y": (-0.06, 0.0),
-                 "waist_z": (-0.12, 0.0), "torso_pitch": (0.3, 0.0), "r_elbow": (-0.4, 0.0),
-                 "l_elbow": (-0.4, 0.0)},
-}
-UNSEEN_TASK = {"l_hand_x": (0.10, 0.0), "l_hand_y": (0.30, 0.0), "l_hand_z": (0.25, 0.1),
-               "l_shoulder_yaw": (-0.5, 0.0), "torso_yaw": (0.4, 0.0)}
-"""A task no model is trained on: the left hand reaching out to the left and up."""
-
-
-def minimum_jerk(tau: np.ndarray) -> np.ndarray:
-    tau = np.clip(tau, 0.0, 1.0)
-    return tau**3 * (10 - 15 * tau + 6 * tau**2)
-
-
-@dataclass
-class SyntheticMotion:
-    demo: Demonstration
-    truth: np.ndarray
-    """Noise-free values [T, C]."""
-    motion_start_ns: int
-    duration_ns: int
-
-
-def synth_motion(task: str, rng: np.random.Generator, *, duration_s: float = 3.0,
-                 speed_spread: float = 0.15, speed_factor: float | None = None,
-                 goal_spread: float = 0.1, rest_before_s: tuple[float, float] = (0.5, 1.0),
-                 rest_after_s: float = 0.6, cartesian_noise: float = 0.0005,
-                 posture_noise: float = 0.002, shape: dict | None = None,
-                 source: str = "") -> SyntheticMotion:
-    """One demonstration of ``task`` (or of a custom ``shape``)."""
-    shape = shape if shape is not None else TASK_SHAPES[task]
-    factor = speed_factor if speed_factor is not None else \
-        rng.uniform(1 - speed_spread, 1 + speed_spread)
-    duration = duration_s * factor
-    rest = rng.uniform(*rest_before_s)
-    total = rest + duration + rest_after_s
-    n = int(round(total * RATE_HZ)) + 1
-    stamps = (np.arange(n) * (NS_PER_S // RATE_HZ)).astype(np.int64) + 10 * NS_PER_S
-    t = np.arange(n) / RATE_HZ
-    tau = (t - rest) / duration
-    s = minimum_jerk(tau)
-    bump = np.sin(np.pi * np.clip(tau, 0, 1))
-    truth = np.tile(home_vector(), (n, 1))
-    for name, (delta, amplitude) in shape.items():
-        c = CHANNELS.index(name)
-        delta = delta * (1 + goal_spread * rng.standard_normal())
-        amplitude = amplitude * (1 + goal_spread * rng.standard_normal())
-        truth[:, c] += delta * s + amplitude * bump
-    cartesian = np.array([i < 9 for i in range(len(CHANNELS))])
-    noise = np.where(cartesian, cartesian_noise, posture_noise)
-    values = truth + rng.standard_normal(truth.shape) * noise
-    demo = Demonstration(stamps_ns=stamps, values=values, channels=CHANNELS, task=task,
-                         source=source or f"synthetic-{task}")
-    return SyntheticMotion(demo=demo, truth=truth,
-                           motion_start_ns=int(stamps[0] + round(rest * NS_PER_S)),
-                           duration_ns=int(round(duration * NS_PER_S)))
-
-
-def synth_dataset(rng: np.random.Generator, per_task: int = 6, **kwargs) -> list[SyntheticMotion]:
-    return [synth_motion(task, rng, source=f"{task}-{i}", **kwargs)
-            for task in TASK_SHAPES for i in range(per_task)]
-
-
-@dataclass
-class ReplayResult:
-    ticks_ns: np.ndarray
-    outputs: list
-
-
-def replay(predictor, demo: Demonstration, tau_f_ns: int, tau_b_ns: int,
-           extra_s: float = 1.0, drop: set[int] | None = None) -> ReplayResult:
-    """Drive ``predictor`` at 100 Hz: sample k sent at its stamp arrives tau_f later."""
-    predictor.reset()
-    receive = demo.stamps_ns + tau_f_ns
-    ticks = np.arange(demo.stamps_ns[0], receive[-1] + int(extra_s * NS_PER_S), TICK_NS)
-    outputs = []
-    k = 0
-    for now in ticks:
-        new = []
-        while k < len(receive) and receive[k] <= now:
-            if drop is None or k not in drop:
-                new.append(Observation(int(demo.stamps_ns[k]), int(receive[k]),
-                                       demo.values[k]))
-            k += 1
-        outputs.append(predictor.step(int(now), new, tau_b_ns))
-    return ReplayResult(ticks_ns=ticks, outputs=outputs)
+from synthetic_promp import SyntheticMotion, synth_dataset
 
 
 @pytest.fixture(scope="session")
@@ -135,3 +22,21 @@ def trained_model(training_motions):
     from teleoplog.promp import train_model
 
     return train_model([m.demo for m in training_motions])
+
+
+@pytest.fixture(scope="session")
+def long_training_motions() -> list[SyntheticMotion]:
+    """6-second motions, as in the paper's datasets (Appendix II)."""
+    return synth_dataset(np.random.default_rng(555), per_task=6, duration_s=6.0)
+
+
+@pytest.fixture(scope="session")
+def long_test_motions() -> list[SyntheticMotion]:
+    return synth_dataset(np.random.default_rng(556), per_task=3, duration_s=6.0)
+
+
+@pytest.fixture(scope="session")
+def long_model(long_training_motions):
+    from teleoplog.promp import train_model
+
+    return train_model([m.demo for m in long_training_motions])

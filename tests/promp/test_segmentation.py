@@ -1,0 +1,37 @@
+import numpy as np
+from synthetic_promp import synth_motion
+
+from teleoplog.promp import SegmentationConfig, detect_motion
+from teleoplog.promp.segmentation import backward_speeds
+
+
+def test_onset_and_end_are_found_near_the_true_motion_bounds():
+    rng = np.random.default_rng(3)
+    for task in ("reach_high", "pick_box"):
+        motion = synth_motion(task, rng)
+        demo = motion.demo
+        onset, end = detect_motion(demo.stamps_ns, demo.values, demo.channels,
+                                   SegmentationConfig())
+        start_error = (demo.stamps_ns[onset] - motion.motion_start_ns) / 1e9
+        end_error = (demo.stamps_ns[end] - motion.motion_start_ns - motion.duration_ns) / 1e9
+        # Minimum-jerk starts and ends slowly: the threshold is crossed a little inside.
+        assert 0.0 < start_error < 0.45
+        assert -0.45 < end_error < 0.15
+
+
+def test_a_resting_recording_has_no_motion():
+    rng = np.random.default_rng(4)
+    motion = synth_motion("reach_high", rng, shape={})
+    demo = motion.demo
+    assert detect_motion(demo.stamps_ns, demo.values, demo.channels,
+                         SegmentationConfig()) is None
+
+
+def test_backward_speed_of_a_uniform_motion_is_its_speed():
+    stamps = np.arange(50, dtype=np.int64) * 10_000_000
+    values = np.zeros((50, 3))
+    values[:, 0] = 0.3 * stamps / 1e9
+    values[:, 1] = 0.4 * stamps / 1e9
+    speeds = backward_speeds(stamps, values, [np.arange(3)], 100_000_000)
+    assert np.all(speeds[:10] == 0.0)
+    np.testing.assert_allclose(speeds[10:], 0.5)
