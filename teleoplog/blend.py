@@ -79,7 +79,7 @@ class PolicyBlend:
 
     def mix(self, source: np.ndarray, target: np.ndarray) -> np.ndarray:
         """(1 - beta) source + beta target at the current tick (S27 / S29)."""
-        return source + self.beta * (target - source)
+        return (1.0 - self.beta) * source + self.beta * target
 
     def future_betas(self, n_ticks: int) -> np.ndarray:
         """beta at the next n ticks [n, C] (for the horizon samples)."""

@@ -361,10 +361,10 @@ class PrescientPredictor:
             future = blend.future_betas(horizon_ticks)
             weight = state.source_weight
             if state.to_prediction and predicted is not None:
-                horizon = source + future * (samples[1:] - source)
+                horizon = (1.0 - future) * source + future * samples[1:]
                 beta = weight + blend.beta * (1.0 - weight)
             else:
-                horizon = source + future * (delayed - source)
+                horizon = (1.0 - future) * source + future * delayed
                 beta = weight * (1.0 - blend.beta)
             if blend.done:
                 self._blend = None

@@ -31,6 +31,16 @@ class TaskModel:
     joint_weight_cov: np.ndarray | None = None
     sources: tuple[str, ...] = field(default_factory=tuple)
 
+    def __post_init__(self) -> None:
+        # C-contiguous float64 arrays: the same numbers give the same results (BLAS takes
+        # different paths for differently laid out arrays).
+        for name in ("weight_mean", "weight_cov", "alphas", "joint_weight_cov"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, np.ascontiguousarray(value, dtype=np.float64))
+        object.__setattr__(self, "durations_ns",
+                           np.ascontiguousarray(self.durations_ns, dtype=np.int64))
+
     @property
     def n_demonstrations(self) -> int:
         return int(len(self.alphas))

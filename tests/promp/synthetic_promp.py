@@ -99,6 +99,11 @@ class ReplayResult:
     ticks_ns: np.ndarray
     outputs: list
 
+    def started(self) -> ReplayResult:
+        """The ticks from the first one with a reference on."""
+        first = next(i for i, o in enumerate(self.outputs) if o.reference is not None)
+        return ReplayResult(self.ticks_ns[first:], self.outputs[first:])
+
 
 def replay(predictor, demo: Demonstration, tau_f_ns: int, tau_b_ns: int,
            extra_s: float = 1.0, drop: set[int] | None = None) -> ReplayResult:
