@@ -55,6 +55,19 @@ class MotionSegment:
     duration_ns: int
 
 
+def as_demonstration(demo: object) -> Demonstration:
+    """A validated :class:`Demonstration` from any object with its fields (``stamps_ns``,
+    ``values``, ``channels``, ``task``, optionally ``source``), e.g. the log layer's."""
+    if isinstance(demo, Demonstration):
+        return demo
+    try:
+        return Demonstration(stamps_ns=demo.stamps_ns, values=demo.values,
+                             channels=tuple(demo.channels), task=str(demo.task),
+                             source=str(getattr(demo, "source", "") or ""))
+    except AttributeError as error:
+        raise ConfigError(f"not a demonstration: {error}") from None
+
+
 def segment_demonstration(demo: Demonstration, channels: tuple[str, ...],
                           segmentation: SegmentationConfig, min_samples: int) -> MotionSegment:
     """Cut the rest before onset and after the end; phase 0 = onset, 1 = end."""
@@ -74,7 +87,7 @@ def segment_demonstration(demo: Demonstration, channels: tuple[str, ...],
     return MotionSegment(phases=phases, values=values[onset:end + 1], duration_ns=duration)
 
 
-def train_model(demonstrations: Sequence[Demonstration],
+def train_model(demonstrations: Sequence[Demonstration | object],
                 config: TrainConfig | None = None) -> ProMPModel:
     """Learn one :class:`TaskModel` per task from its demonstrations (S15, S16).
 
@@ -87,6 +100,7 @@ def train_model(demonstrations: Sequence[Demonstration],
     config = config or TrainConfig()
     if not demonstrations:
         raise ConfigError("no demonstrations to train on")
+    demonstrations = [as_demonstration(d) for d in demonstrations]
     basis = RBFBasis(config.n_basis, config.width)
     channels = demonstrations[0].channels
     by_task: dict[str, list[Demonstration]] = {}

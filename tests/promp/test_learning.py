@@ -66,3 +66,18 @@ def test_training_errors_are_one_line_config_errors():
         train_model([lonely, still])
     with pytest.raises(ConfigError, match="no demonstrations"):
         train_model([])
+
+
+def test_training_accepts_any_object_with_the_demonstration_fields(training_motions):
+    class LogDemonstration:  # the shape of the log layer's demonstrations
+        def __init__(self, demo):
+            self.stamps_ns, self.values = demo.stamps_ns, demo.values
+            self.channels, self.task, self.source = demo.channels, demo.task, demo.source
+            self.metadata = {"task": demo.task}
+
+    demos = [m.demo for m in training_motions]
+    direct = train_model(demos)
+    wrapped = train_model([LogDemonstration(d) for d in demos])
+    np.testing.assert_array_equal(direct.tasks[0].weight_mean, wrapped.tasks[0].weight_mean)
+    with pytest.raises(ConfigError, match="not a demonstration"):
+        train_model([object()])
