@@ -31,19 +31,35 @@ class RBFBasis:
             raise ConfigError(f"the basis width must be positive, got {width}")
         self.centres = np.linspace(0.0, 1.0, self.n_basis)
         self._half_inv_var = 0.5 / self.width**2
+        self._ones = np.ones(self.n_basis)
 
     def __call__(self, phase: float | np.ndarray) -> np.ndarray:
         """Basis values at ``phase`` (scalar -> [m], array [...] -> [..., m]) (S13)."""
-        exponent = np.subtract.outer(phase, self.centres)
+        if isinstance(phase, (float, int, np.floating)):
+            exponent = self.centres - float(phase)
+            exponent *= exponent
+            exponent *= -self._half_inv_var
+            values = np.exp(exponent, out=exponent)
+            total = values.sum()
+            if total > _TINY:
+                values *= 1.0 / total
+                return values
+            return self._stable(np.asarray(phase, dtype=np.float64))
+        phase = np.asarray(phase, dtype=np.float64)
+        exponent = phase[..., None] - self.centres
         np.square(exponent, out=exponent)
         exponent *= -self._half_inv_var
-        values = np.exp(exponent)
-        total = values.sum(axis=-1, keepdims=True)
-        if np.all(total > _TINY):
-            values /= total
+        values = np.exp(exponent, out=exponent)
+        total = values @ self._ones
+        if total.size and total.min() > _TINY:
+            values /= total[..., None]
             return values
-        # Far outside [0, 1] (or with a tiny width) every exponential may underflow:
-        # subtracting the largest exponent first keeps the normalisation finite.
+        return self._stable(phase)
+
+    def _stable(self, phase: np.ndarray) -> np.ndarray:
+        """Far outside [0, 1] (or with a tiny width) every exponential may underflow:
+        subtracting the largest exponent first keeps the normalisation finite."""
+        exponent = -self._half_inv_var * np.square(phase[..., None] - self.centres)
         exponent -= exponent.max(axis=-1, keepdims=True)
         values = np.exp(exponent)
         values /= values.sum(axis=-1, keepdims=True)

@@ -46,7 +46,12 @@ from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import RunningDistances, TaskBank
 from teleoplog.promp.segmentation import speed_between
 from teleoplog.promp.task_model import TaskModel
-from teleoplog.promp.time_modulation import continuous_alpha, discrete_alpha, likelihood_alpha
+from teleoplog.promp.time_modulation import (
+    continuous_alpha,
+    covariance_factors,
+    discrete_alpha,
+    likelihood_alpha,
+)
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S
 
@@ -113,6 +118,7 @@ class PrescientPredictor:
              np.ascontiguousarray(t.weight_cov[index]).reshape(len(index) * model.basis.n_basis,
                                                              -1))
             for t in model.tasks]
+        self._factors: dict[str, np.ndarray] = {}
         self.filter = ObservationFilter(len(self.channels))
         self.reset()
 
@@ -236,11 +242,18 @@ class PrescientPredictor:
         range ("continuous"), or the maximum marginal likelihood ("likelihood")."""
         mode = self.config.alpha_mode
         if mode == "likelihood":
-            return likelihood_alpha(task.alphas, t_s, y, task.weight_mean, task.weight_cov,
-                                    task.mean_duration_s, self.model.basis, self._noise_var)
+            return likelihood_alpha(task.alphas, t_s, y, task.weight_mean,
+                                    self._cov_factors(task), task.mean_duration_s,
+                                    self.model.basis, self._noise_var)
         estimate = continuous_alpha if mode == "continuous" else discrete_alpha
         return estimate(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
                         self.model.basis, self._bank.inv_scales)
+
+    def _cov_factors(self, task: TaskModel) -> np.ndarray:
+        factors = self._factors.get(task.name)
+        if factors is None:
+            factors = self._factors[task.name] = covariance_factors(task.weight_cov)
+        return factors
 
     def _condition_all(self, motion: _Motion, t_s: np.ndarray, y: np.ndarray) -> None:
         """A fresh posterior of the motion's task on all its observations (closed form)."""

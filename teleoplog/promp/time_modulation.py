@@ -68,58 +68,73 @@ def continuous_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
     return float(result.x) if result.fun <= errors[best] else float(grid[best])
 
 
+def covariance_factors(weight_cov: np.ndarray, rtol: float = 1e-12) -> np.ndarray:
+    """L [C, m, r] with Sigma_c = L_c L_c^T (eigenvalues below rtol x the largest dropped).
+
+    Learned from D demonstrations, Sigma_w has rank at most D - 1 (S16), so r is small and
+    the likelihood below works in r dimensions.
+    """
+    values, vectors = np.linalg.eigh(weight_cov)
+    largest = np.maximum(values.max(axis=1, keepdims=True), 0.0)
+    rank = int(max(np.max(np.sum(values > rtol * largest, axis=1)), 1))
+    return vectors[:, :, -rank:] * np.sqrt(np.maximum(values[:, None, -rank:], 0.0))
+
+
 def log_marginal_likelihoods(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
-                             weight_mean: np.ndarray, weight_cov: np.ndarray,
+                             weight_mean: np.ndarray, cov_factors: np.ndarray,
                              duration_s: float, basis: RBFBasis,
                              noise_var: np.ndarray) -> np.ndarray:
     """log p(y | alpha) of the observations under the ProMP of S14, for each alpha [A].
 
-    y_n ~ N(Phi mu_n, Phi Sigma_n Phi^T + sigma_n^2 I) per channel; with A = Phi^T Phi,
-    r = y - Phi mu and the push-through identities, in O(n m^2 + m^3) per channel:
-    r^T (.)^-1 r = (r^T r - (Phi^T r)^T (sigma^2 I + Sigma A)^-1 Sigma Phi^T r) / sigma^2,
-    log det (.) = n log sigma^2 + log det (I + Sigma A / sigma^2).
+    Per channel, y ~ N(Phi mu, sigma^2 I + B B^T) with B = Phi L (Sigma = L L^T, rank r).
+    With the residual e = y - Phi mu, G = L^T Phi^T Phi L and q = L^T Phi^T e (Woodbury and
+    Sylvester): e^T (.)^-1 e = (e^T e - q^T (sigma^2 I + G)^-1 q) / sigma^2 and
+    log det (.) = n log sigma^2 + log det (I + G / sigma^2), all in r dimensions.
     """
     t_s, y = _subsample(np.asarray(t_s, dtype=np.float64), y)
-    n, m = len(t_s), basis.n_basis
+    n, rank = len(t_s), cov_factors.shape[2]
     phases = np.clip(np.multiply.outer(np.asarray(alphas, dtype=np.float64), t_s) / duration_s,
                      0.0, 1.0)
     phi = basis(phases)                                                     # [A, n, m]
     residual = y - phi @ weight_mean.T                                      # [A, n, C]
-    gram = np.swapaxes(phi, 1, 2) @ phi                                     # [A, m, m]
-    projected = np.swapaxes(phi, 1, 2) @ residual                           # [A, m, C]
-    var = noise_var[None, :, None, None]
-    cov_gram = weight_cov[None] @ gram[:, None]                             # [A, C, m, m]
-    system = cov_gram + var * np.eye(m)
-    rhs = weight_cov[None] @ np.swapaxes(projected, 1, 2)[..., None]        # [A, C, m, 1]
-    solved = np.linalg.solve(system, rhs)[..., 0]                           # [A, C, m]
+    phi_t = np.swapaxes(phi, 1, 2)
+    gram = phi_t @ phi                                                      # [A, m, m]
+    projected = phi_t @ residual                                            # [A, m, C]
+    factors_t = np.swapaxes(cov_factors, 1, 2)                              # [C, r, m]
+    g = factors_t[None] @ (gram[:, None] @ cov_factors[None])               # [A, C, r, r]
+    q = np.einsum("crm,amc->acr", factors_t, projected)                     # [A, C, r]
+    var = noise_var[None, :]
+    eye = np.eye(rank)
+    solved = np.linalg.solve(g + var[..., None, None] * eye, q[..., None])[..., 0]
     quadratic = (np.einsum("anc,anc->ac", residual, residual)
-                 - np.einsum("amc,acm->ac", projected, solved)) / noise_var
-    _, logdet = np.linalg.slogdet(np.eye(m) + cov_gram / var)
-    logdet = logdet + n * np.log(noise_var)
+                 - np.einsum("acr,acr->ac", q, solved)) / var
+    _, logdet = np.linalg.slogdet(eye + g / var[..., None, None])
+    logdet = logdet + n * np.log(var)
     return -0.5 * (quadratic + logdet + n * np.log(2 * np.pi)).sum(axis=1)
 
 
 def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
-                     weight_mean: np.ndarray, weight_cov: np.ndarray, duration_s: float,
+                     weight_mean: np.ndarray, cov_factors: np.ndarray, duration_s: float,
                      basis: RBFBasis, noise_var: np.ndarray) -> float:
     """alpha maximising the marginal likelihood of the observations (beyond S18).
 
     Unlike S18's distance to the prior mean, the likelihood lets the learned covariance
-    explain a larger or smaller motion, so a motion's amplitude is not mistaken for its speed.
+    explain a larger or smaller motion, so a motion's amplitude is not mistaken for its
+    speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w.
     """
     low = float(np.min(candidates)) / CONTINUOUS_SPAN
     high = float(np.max(candidates)) * CONTINUOUS_SPAN
     grid = np.geomspace(low, high, CONTINUOUS_GRID)
     t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
-    scores = log_marginal_likelihoods(grid, t_fit, y_fit, weight_mean, weight_cov, duration_s,
-                                      basis, noise_var)
+    scores = log_marginal_likelihoods(grid, t_fit, y_fit, weight_mean, cov_factors,
+                                      duration_s, basis, noise_var)
     best = int(np.argmax(scores))
     lower, upper = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
 
     def objective(alpha: float) -> float:
         return -float(log_marginal_likelihoods(np.array([alpha]), t_fit, y_fit, weight_mean,
-                                               weight_cov, duration_s, basis, noise_var)[0])
+                                               cov_factors, duration_s, basis, noise_var)[0])
 
     result = minimize_scalar(objective, bounds=(lower, upper), method="bounded",
-                             options={"xatol": 1e-4 * grid[best]})
+                             options={"xatol": 1e-3 * grid[best]})
     return float(result.x) if -result.fun >= scores[best] else float(grid[best])

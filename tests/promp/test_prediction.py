@@ -6,7 +6,7 @@ from synthetic_promp import CHANNELS
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp import ChannelwisePosterior, detect_motion
 from teleoplog.promp.recognition import TaskBank, recognise
-from teleoplog.promp.time_modulation import likelihood_alpha
+from teleoplog.promp.time_modulation import covariance_factors, likelihood_alpha
 from teleoplog.promp.units import cartesian_mask
 
 HANDS = [CHANNELS.index(c) for c in ("r_hand_x", "r_hand_y", "r_hand_z",
@@ -51,8 +51,9 @@ def test_prediction_error_shrinks_as_more_of_the_motion_is_observed(long_model,
                               ("quarter", duration / 4), ("half", duration / 2)):
             seen = t_s <= horizon
             alpha = 1.0 if case == "none" else likelihood_alpha(
-                task.alphas, t_s[seen], y[seen], task.weight_mean, task.weight_cov,
-                task.mean_duration_s, long_model.basis, noise)
+                task.alphas, t_s[seen], y[seen], task.weight_mean,
+                covariance_factors(task.weight_cov), task.mean_duration_s, long_model.basis,
+                noise)
             posterior = ChannelwisePosterior(task.weight_mean, task.weight_cov, noise)
             if seen.any() and case != "none":
                 phases = np.clip(alpha * t_s[seen] / task.mean_duration_s, 0, 1)

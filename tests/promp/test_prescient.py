@@ -117,7 +117,8 @@ def test_lost_packets_and_delays_longer_than_the_motion(trained_model, test_moti
     # blends are over the reference is that prediction, and so is the whole horizon.
     last = prescient[-1]
     np.testing.assert_array_equal(last.reference, last.predicted)
-    np.testing.assert_array_equal(last.horizon, np.tile(last.predicted, (len(last.horizon), 1)))
+    np.testing.assert_allclose(last.horizon, np.tile(last.predicted, (len(last.horizon), 1)),
+                               rtol=1e-12, atol=1e-15)
 
 
 def test_joint_covariance_needs_a_joint_model(trained_model):

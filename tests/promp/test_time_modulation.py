@@ -4,7 +4,12 @@ from synthetic_promp import synth_motion
 
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp import SegmentationConfig, detect_motion, train_model
-from teleoplog.promp.time_modulation import continuous_alpha, discrete_alpha, likelihood_alpha
+from teleoplog.promp.time_modulation import (
+    continuous_alpha,
+    covariance_factors,
+    discrete_alpha,
+    likelihood_alpha,
+)
 
 SPEEDS_TRAIN = (0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15)
 SPEEDS_TEST = (0.87, 0.93, 1.02, 1.08, 1.13)
@@ -35,8 +40,9 @@ def _estimate(estimator, model, t_s, y):
     task = model.tasks[0]
     if estimator is likelihood_alpha:
         noise = np.full(len(model.channels), PredictorConfig().cartesian_noise_std ** 2)
-        return likelihood_alpha(task.alphas, t_s, y, task.weight_mean, task.weight_cov,
-                                task.mean_duration_s, model.basis, noise)
+        return likelihood_alpha(task.alphas, t_s, y, task.weight_mean,
+                                covariance_factors(task.weight_cov), task.mean_duration_s,
+                                model.basis, noise)
     return estimator(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s, model.basis,
                      1.0 / model.channel_scales)
 
