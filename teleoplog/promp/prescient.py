@@ -204,6 +204,12 @@ class PrescientPredictor:
         if len(self._fallback_index) == 0:
             return False
         mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
+        if len(phi) == 1:
+            row = phi[0]
+            variance = (flat_cov @ row).reshape(len(mean_w), -1) @ row
+            limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
+            deviation = np.abs(values[0, self._fallback_index] - mean_w @ row)
+            return bool(np.any(deviation > limit))
         mean = phi @ mean_w.T                                       # [n, F]
         cov_phi = (phi @ flat_cov.T).reshape(len(phi), len(mean_w), -1)  # [n, F, m]
         variance = np.einsum("nfi,ni->nf", cov_phi, phi)
@@ -237,17 +243,20 @@ class PrescientPredictor:
         self._motion = None
         self.mode = "idle"
 
-    def _estimate_alpha(self, task: TaskModel, t_s: np.ndarray, y: np.ndarray) -> float:
+    def _estimate_alpha(self, task: TaskModel, t_s: np.ndarray, y: np.ndarray,
+                        around: float | None = None) -> float:
         """alpha_hat: S18 over S_alpha,k ("discrete"), S18's objective over a continuous
         range ("continuous"), or the maximum marginal likelihood ("likelihood")."""
         mode = self.config.alpha_mode
         if mode == "likelihood":
             return likelihood_alpha(task.alphas, t_s, y, task.weight_mean,
                                     self._cov_factors(task), task.mean_duration_s,
-                                    self.model.basis, self._noise_var)
-        estimate = continuous_alpha if mode == "continuous" else discrete_alpha
-        return estimate(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
-                        self.model.basis, self._bank.inv_scales)
+                                    self.model.basis, self._noise_var, around=around)
+        if mode == "continuous":
+            return continuous_alpha(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
+                                    self.model.basis, self._bank.inv_scales, around=around)
+        return discrete_alpha(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
+                              self.model.basis, self._bank.inv_scales)
 
     def _cov_factors(self, task: TaskModel) -> np.ndarray:
         factors = self._factors.get(task.name)
@@ -302,7 +311,8 @@ class PrescientPredictor:
         task = self.model.tasks[task_index]
         if task_index == motion.task_index and self.config.alpha_mode == "discrete":
             return
-        alpha = self._estimate_alpha(task, t_s, y)
+        same_task = task_index == motion.task_index
+        alpha = self._estimate_alpha(task, t_s, y, around=motion.alpha if same_task else None)
         if task_index == motion.task_index and \
                 abs(alpha - motion.alpha) <= self.config.alpha_tolerance * motion.alpha:
             return

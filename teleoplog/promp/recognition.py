@@ -26,6 +26,8 @@ class TaskBank:
         self.means = np.stack([t.weight_mean for t in model.tasks])        # [K, C, m]
         self.durations_s = np.array([t.mean_duration_s for t in model.tasks])
         self.inv_scales = 1.0 / model.channel_scales
+        self.channel_weights = self.inv_scales / len(self.inv_scales)
+        """Per-channel weights of the mean normalised residual."""
 
     def phases(self, t_s: np.ndarray | float, alphas: np.ndarray | None = None) -> np.ndarray:
         """Phases [K, ...] of times since onset, each task modulated by its alpha (1 = mean)."""
@@ -63,9 +65,11 @@ class RunningDistances:
             self.count += len(t_s)
 
     def add(self, t_s: float, y: np.ndarray) -> None:
-        phi = self.bank.basis(self.bank.phases(t_s))                        # [K, m]
-        predicted = np.einsum("km,kcm->kc", phi, self.bank.means)
-        self.sums += (np.abs(y - predicted) * self.bank.inv_scales).mean(axis=1)
+        bank = self.bank
+        phases = np.minimum(t_s / bank.durations_s, 1.0)
+        phi = bank.basis(phases)                                            # [K, m]
+        predicted = np.matmul(bank.means, phi[:, :, None])[:, :, 0]         # [K, C]
+        self.sums += np.abs(y - predicted) @ bank.channel_weights
         self.count += 1
 
     @property

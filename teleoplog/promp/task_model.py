@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -45,12 +46,12 @@ class TaskModel:
     def n_demonstrations(self) -> int:
         return int(len(self.alphas))
 
-    @property
+    @cached_property
     def mean_duration_ns(self) -> int:
         """The mean duration of the demonstrated motions (the phase's time unit)."""
         return int(round(float(np.mean(self.durations_ns))))
 
-    @property
+    @cached_property
     def mean_duration_s(self) -> float:
         return self.mean_duration_ns / NS_PER_S
 

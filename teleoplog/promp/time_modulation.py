@@ -15,10 +15,22 @@ from scipy.optimize import minimize_scalar
 
 from teleoplog.promp.basis import RBFBasis
 
-MAX_FIT_POINTS = 200
+MAX_FIT_POINTS = 150
 """Observations used in a fit (evenly subsampled beyond this, to bound its cost)."""
 CONTINUOUS_SPAN = 1.25
+"""The continuous search covers [min S_alpha / 1.25, max S_alpha * 1.25]."""
 CONTINUOUS_GRID = 41
+"""Grid points of the continuous search, before its bounded 1-D refinement."""
+REFINE_SPAN = 1.1
+REFINE_GRID = 9
+"""A re-estimate near a previous alpha searches [alpha / 1.1, alpha * 1.1] on 9 points."""
+
+
+def _search_grid(candidates: np.ndarray, around: float | None) -> np.ndarray:
+    if around is not None:
+        return np.geomspace(around / REFINE_SPAN, around * REFINE_SPAN, REFINE_GRID)
+    return np.geomspace(float(np.min(candidates)) / CONTINUOUS_SPAN,
+                        float(np.max(candidates)) * CONTINUOUS_SPAN, CONTINUOUS_GRID)
 
 
 def _subsample(t_s: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -49,11 +61,10 @@ def discrete_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
 
 def continuous_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
                      weight_mean: np.ndarray, duration_s: float, basis: RBFBasis,
-                     inv_scales: np.ndarray) -> float:
-    """alpha minimising the S18 objective over a continuous range around S_alpha,k."""
-    low = float(np.min(candidates)) / CONTINUOUS_SPAN
-    high = float(np.max(candidates)) * CONTINUOUS_SPAN
-    grid = np.geomspace(low, high, CONTINUOUS_GRID)
+                     inv_scales: np.ndarray, around: float | None = None) -> float:
+    """alpha minimising the S18 objective over a continuous range around S_alpha,k (or,
+    given ``around``, near a previous estimate)."""
+    grid = _search_grid(candidates, around)
     t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
     errors = alpha_fit_errors(grid, t_fit, y_fit, weight_mean, duration_s, basis, inv_scales)
     best = int(np.argmin(errors))
@@ -115,16 +126,16 @@ def log_marginal_likelihoods(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
 
 def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
                      weight_mean: np.ndarray, cov_factors: np.ndarray, duration_s: float,
-                     basis: RBFBasis, noise_var: np.ndarray) -> float:
+                     basis: RBFBasis, noise_var: np.ndarray,
+                     around: float | None = None) -> float:
     """alpha maximising the marginal likelihood of the observations (beyond S18).
 
     Unlike S18's distance to the prior mean, the likelihood lets the learned covariance
     explain a larger or smaller motion, so a motion's amplitude is not mistaken for its
-    speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w.
+    speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w; ``around``
+    as in :func:`continuous_alpha`.
     """
-    low = float(np.min(candidates)) / CONTINUOUS_SPAN
-    high = float(np.max(candidates)) * CONTINUOUS_SPAN
-    grid = np.geomspace(low, high, CONTINUOUS_GRID)
+    grid = _search_grid(candidates, around)
     t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
     scores = log_marginal_likelihoods(grid, t_fit, y_fit, weight_mean, cov_factors,
                                       duration_s, basis, noise_var)
