@@ -1,0 +1,151 @@
+"""Estimating the time modulation alpha of the observed motion (S18).
+
+The phase of an observation made t seconds after the onset is v = alpha t / T_k, with T_k
+the task's mean duration. S18 picks alpha from the demonstrations' set S_alpha,k as the one
+whose modulated prior mean best fits the first observations (sum of absolute differences;
+we normalise the channels as in S17). Beyond the paper, :func:`continuous_alpha` searches a
+continuous range (a grid over [min S_alpha / 1.25, max S_alpha * 1.25] refined by a bounded
+1-D minimisation), and the predictor re-estimates it as more of the motion arrives.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from teleoplog.promp.basis import RBFBasis
+
+MAX_FIT_POINTS = 150
+"""Observations used in a fit (evenly subsampled beyond this, to bound its cost)."""
+CONTINUOUS_SPAN = 1.25
+"""The continuous search covers [min S_alpha / 1.25, max S_alpha * 1.25]."""
+CONTINUOUS_GRID = 41
+"""Grid points of the continuous search, before its bounded 1-D refinement."""
+REFINE_SPAN = 1.1
+REFINE_GRID = 9
+"""A re-estimate near a previous alpha searches [alpha / 1.1, alpha * 1.1] on 9 points."""
+
+
+def _search_grid(candidates: np.ndarray, around: float | None) -> np.ndarray:
+    if around is not None:
+        return np.geomspace(around / REFINE_SPAN, around * REFINE_SPAN, REFINE_GRID)
+    return np.geomspace(float(np.min(candidates)) / CONTINUOUS_SPAN,
+                        float(np.max(candidates)) * CONTINUOUS_SPAN, CONTINUOUS_GRID)
+
+
+def _subsample(t_s: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if len(t_s) <= MAX_FIT_POINTS:
+        return t_s, y
+    keep = np.linspace(0, len(t_s) - 1, MAX_FIT_POINTS).round().astype(np.intp)
+    return t_s[keep], y[keep]
+
+
+def alpha_fit_errors(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
+                     weight_mean: np.ndarray, duration_s: float, basis: RBFBasis,
+                     inv_scales: np.ndarray) -> np.ndarray:
+    """The S18 objective for each candidate alpha [A]: the mean normalised |y - Phi mu|."""
+    t_s, y = _subsample(np.asarray(t_s, dtype=np.float64), y)
+    phases = np.clip(np.multiply.outer(np.asarray(alphas, dtype=np.float64), t_s) / duration_s,
+                     0.0, 1.0)
+    predicted = basis(phases) @ weight_mean.T                               # [A, n, C]
+    return (np.abs(y - predicted) * inv_scales).mean(axis=(1, 2))
+
+
+def discrete_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
+                   weight_mean: np.ndarray, duration_s: float, basis: RBFBasis,
+                   inv_scales: np.ndarray) -> float:
+    """alpha_hat = argmin over S_alpha,k of the fit of the first observations (S18)."""
+    errors = alpha_fit_errors(candidates, t_s, y, weight_mean, duration_s, basis, inv_scales)
+    return float(np.asarray(candidates)[int(np.argmin(errors))])
+
+
+def continuous_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
+                     weight_mean: np.ndarray, duration_s: float, basis: RBFBasis,
+                     inv_scales: np.ndarray, around: float | None = None) -> float:
+    """alpha minimising the S18 objective over a continuous range around S_alpha,k (or,
+    given ``around``, near a previous estimate)."""
+    grid = _search_grid(candidates, around)
+    t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
+    errors = alpha_fit_errors(grid, t_fit, y_fit, weight_mean, duration_s, basis, inv_scales)
+    best = int(np.argmin(errors))
+    lower, upper = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
+
+    def objective(alpha: float) -> float:
+        return float(alpha_fit_errors(np.array([alpha]), t_fit, y_fit, weight_mean,
+                                      duration_s, basis, inv_scales)[0])
+
+    result = minimize_scalar(objective, bounds=(lower, upper), method="bounded",
+                             options={"xatol": 1e-4 * grid[best]})
+    return float(result.x) if result.fun <= errors[best] else float(grid[best])
+
+
+def covariance_factors(weight_cov: np.ndarray, rtol: float = 1e-12) -> np.ndarray:
+    """L [C, m, r] with Sigma_c = L_c L_c^T (eigenvalues below rtol x the largest dropped).
+
+    Learned from D demonstrations, Sigma_w has rank at most D - 1 (S16), so r is small and
+    the likelihood below works in r dimensions.
+    """
+    values, vectors = np.linalg.eigh(weight_cov)
+    largest = np.maximum(values.max(axis=1, keepdims=True), 0.0)
+    rank = int(max(np.max(np.sum(values > rtol * largest, axis=1)), 1))
+    return vectors[:, :, -rank:] * np.sqrt(np.maximum(values[:, None, -rank:], 0.0))
+
+
+def log_marginal_likelihoods(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
+                             weight_mean: np.ndarray, cov_factors: np.ndarray,
+                             duration_s: float, basis: RBFBasis,
+                             noise_var: np.ndarray) -> np.ndarray:
+    """log p(y | alpha) of the observations under the ProMP of S14, for each alpha [A].
+
+    Per channel, y ~ N(Phi mu, sigma^2 I + B B^T) with B = Phi L (Sigma = L L^T, rank r).
+    With the residual e = y - Phi mu, G = L^T Phi^T Phi L and q = L^T Phi^T e (Woodbury and
+    Sylvester): e^T (.)^-1 e = (e^T e - q^T (sigma^2 I + G)^-1 q) / sigma^2 and
+    log det (.) = n log sigma^2 + log det (I + G / sigma^2), all in r dimensions.
+    """
+    t_s, y = _subsample(np.asarray(t_s, dtype=np.float64), y)
+    n, rank = len(t_s), cov_factors.shape[2]
+    phases = np.clip(np.multiply.outer(np.asarray(alphas, dtype=np.float64), t_s) / duration_s,
+                     0.0, 1.0)
+    phi = basis(phases)                                                     # [A, n, m]
+    residual = y - phi @ weight_mean.T                                      # [A, n, C]
+    phi_t = np.swapaxes(phi, 1, 2)
+    gram = phi_t @ phi                                                      # [A, m, m]
+    projected = phi_t @ residual                                            # [A, m, C]
+    factors_t = np.swapaxes(cov_factors, 1, 2)                              # [C, r, m]
+    g = factors_t[None] @ (gram[:, None] @ cov_factors[None])               # [A, C, r, r]
+    q = np.einsum("crm,amc->acr", factors_t, projected)                     # [A, C, r]
+    var = noise_var[None, :]
+    eye = np.eye(rank)
+    solved = np.linalg.solve(g + var[..., None, None] * eye, q[..., None])[..., 0]
+    quadratic = (np.einsum("anc,anc->ac", residual, residual)
+                 - np.einsum("acr,acr->ac", q, solved)) / var
+    _, logdet = np.linalg.slogdet(eye + g / var[..., None, None])
+    logdet = logdet + n * np.log(var)
+    return -0.5 * (quadratic + logdet + n * np.log(2 * np.pi)).sum(axis=1)
+
+
+def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
+                     weight_mean: np.ndarray, cov_factors: np.ndarray, duration_s: float,
+                     basis: RBFBasis, noise_var: np.ndarray,
+                     around: float | None = None) -> float:
+    """alpha maximising the marginal likelihood of the observations (beyond S18).
+
+    Unlike S18's distance to the prior mean, the likelihood lets the learned covariance
+    explain a larger or smaller motion, so a motion's amplitude is not mistaken for its
+    speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w; ``around``
+    as in :func:`continuous_alpha`.
+    """
+    grid = _search_grid(candidates, around)
+    t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
+    scores = log_marginal_likelihoods(grid, t_fit, y_fit, weight_mean, cov_factors,
+                                      duration_s, basis, noise_var)
+    best = int(np.argmax(scores))
+    lower, upper = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
+
+    def objective(alpha: float) -> float:
+        return -float(log_marginal_likelihoods(np.array([alpha]), t_fit, y_fit, weight_mean,
+                                               cov_factors, duration_s, basis, noise_var)[0])
+
+    result = minimize_scalar(objective, bounds=(lower, upper), method="bounded",
+                             options={"xatol": 1e-3 * grid[best]})
+    return float(result.x) if -result.fun >= scores[best] else float(grid[best])
