@@ -25,8 +25,11 @@ from teleoplog.timebase import NS_PER_S
 DATASETS = ("multiple-tasks", "obstacles", "goals")
 SPEED_SPREAD = 0.15
 """Durations vary uniformly within +-15 % of the task's mean (Appendix II)."""
-CARTESIAN_NOISE_M = 0.0008
+CARTESIAN_NOISE_M = 0.0005
 POSTURE_NOISE_RAD = 0.002
+NOISE_CORRELATION = 0.9
+"""Sensor noise is low-passed (AR(1) per sample): motion capture is filtered and a hand
+trembles slowly, so the noise barely moves the velocity used for onset detection."""
 QUANTUM = 2.0**-12
 """Sensor resolution: values are multiples of 2^-12 (0.24 mm, 0.24 mrad), as from an
 encoder, which also lets the logs compress."""
@@ -81,6 +84,18 @@ def bump(phase: np.ndarray, peak: float) -> np.ndarray:
     return np.sin(np.pi * warped) ** 2
 
 
+def correlated_noise(rng: np.random.Generator, shape: tuple[int, int],
+                     correlation: float) -> np.ndarray:
+    """Unit-variance AR(1) noise along the first axis."""
+    white = rng.normal(0.0, 1.0, shape)
+    innovation = np.sqrt(1.0 - correlation**2)
+    noise = np.empty(shape)
+    noise[0] = white[0]
+    for i in range(1, shape[0]):
+        noise[i] = correlation * noise[i - 1] + innovation * white[i]
+    return noise
+
+
 def _rng_for(seed: int, spec: DemoSpec) -> np.random.Generator:
     key = f"{spec.dataset}/{spec.split}/{spec.task}/{spec.repetition}"
     return np.random.default_rng(np.random.SeedSequence([seed, zlib.crc32(key.encode())]))
@@ -122,7 +137,7 @@ def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0) -> SynthDemo:
 
     values = start + goal * phase + (via + detour) * bump(phase, peak)
     noise = np.where(cartesian, CARTESIAN_NOISE_M, POSTURE_NOISE_RAD)
-    values += rng.normal(0.0, 1.0, values.shape) * noise
+    values += correlated_noise(rng, values.shape, NOISE_CORRELATION) * noise
     values = np.round(values / QUANTUM) * QUANTUM
     stamps = np.rint(t * NS_PER_S).astype(np.int64)
     return SynthDemo(spec, stamps, values, rest_before, duration)

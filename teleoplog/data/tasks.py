@@ -37,18 +37,18 @@ def _both_hands(dx: float = 0.0, dz: float = 0.0, dy_in: float = 0.0) -> dict[st
 BOTTLE_TASKS: dict[str, TaskShape] = {
     "reach_bottle_table": TaskShape(
         "reach_bottle_table", 6.1,
-        goal={"r_hand_x": 0.07, "r_hand_y": 0.05, "r_hand_z": -0.04, "torso_pitch": 0.12,
-              "torso_yaw": 0.06, "com_x": 0.008, "waist_z": -0.004, "neck_pitch": 0.25,
-              "neck_yaw": -0.12, "r_shoulder_yaw": 0.15, "r_elbow": -0.25,
-              "r_wrist_prosup": 0.3},
-        via={"r_hand_z": 0.02},
+        goal={"r_hand_x": 0.119, "r_hand_y": 0.085, "r_hand_z": -0.068, "torso_pitch": 0.156,
+              "torso_yaw": 0.078, "com_x": 0.01, "waist_z": -0.005, "neck_pitch": 0.325,
+              "neck_yaw": -0.156, "r_shoulder_yaw": 0.195, "r_elbow": -0.325,
+              "r_wrist_prosup": 0.39},
+        via={"r_hand_z": 0.034},
     ),
     "reach_bottle_box": TaskShape(
         "reach_bottle_box", 6.1,
-        goal={"r_hand_x": 0.06, "r_hand_y": 0.03, "r_hand_z": 0.09, "torso_pitch": 0.04,
-              "torso_yaw": 0.04, "com_x": 0.004, "neck_pitch": -0.08, "neck_yaw": -0.1,
-              "r_shoulder_yaw": 0.1, "r_elbow": -0.15, "r_wrist_prosup": 0.2},
-        via={"r_hand_x": -0.01},
+        goal={"r_hand_x": 0.102, "r_hand_y": 0.051, "r_hand_z": 0.153, "torso_pitch": 0.052,
+              "torso_yaw": 0.052, "com_x": 0.005, "neck_pitch": -0.104, "neck_yaw": -0.13,
+              "r_shoulder_yaw": 0.13, "r_elbow": -0.195, "r_wrist_prosup": 0.26},
+        via={"r_hand_x": -0.017},
     ),
 }
 """Reaching a bottle with the right hand (Fig. S1): on the table, or on top of a box."""
@@ -56,56 +56,56 @@ BOTTLE_TASKS: dict[str, TaskShape] = {
 BOX_TASKS: dict[str, TaskShape] = {
     "pick_low": TaskShape(
         "pick_low", 7.2,
-        goal={**HOLD_BOX, "r_hand_z": 0.02, "l_hand_z": 0.02},
-        via={**_both_hands(dx=0.05, dz=-0.12), "torso_pitch": 0.3, "waist_z": -0.04,
-             "com_x": 0.012, "neck_pitch": 0.3},
+        goal={**HOLD_BOX, "r_hand_z": 0.034, "l_hand_z": 0.034},
+        via={**_both_hands(dx=0.085, dz=-0.204), "torso_pitch": 0.39, "waist_z": -0.052,
+             "com_x": 0.016, "neck_pitch": 0.39},
     ),
     "pick_mid": TaskShape(
         "pick_mid", 7.2,
-        goal={**HOLD_BOX, "r_hand_z": 0.03, "l_hand_z": 0.03},
-        via={**_both_hands(dx=0.06, dz=-0.06), "torso_pitch": 0.18, "waist_z": -0.02,
-             "com_x": 0.008, "neck_pitch": 0.18},
+        goal={**HOLD_BOX, "r_hand_z": 0.051, "l_hand_z": 0.051},
+        via={**_both_hands(dx=0.102, dz=-0.102), "torso_pitch": 0.234, "waist_z": -0.026,
+             "com_x": 0.01, "neck_pitch": 0.234},
     ),
     "pick_table": TaskShape(
         "pick_table", 7.2,
-        goal={**HOLD_BOX, "r_hand_z": 0.05, "l_hand_z": 0.05},
-        via={**_both_hands(dx=0.07, dz=0.0), "torso_pitch": 0.1, "com_x": 0.006,
-             "neck_pitch": 0.12, "torso_yaw": 0.05},
+        goal={**HOLD_BOX, "r_hand_z": 0.085, "l_hand_z": 0.085},
+        via={**_both_hands(dx=0.119, dz=0.0), "torso_pitch": 0.13, "com_x": 0.008,
+             "neck_pitch": 0.156, "torso_yaw": 0.065},
     ),
     "place_floor": TaskShape(
         "place_floor", 5.8, start=HOLD_BOX,
         goal={k: -v for k, v in HOLD_BOX.items()},
-        via={**_both_hands(dx=0.03, dz=-0.13), "torso_pitch": 0.32, "waist_z": -0.045,
-             "com_x": 0.012, "neck_pitch": 0.3},
+        via={**_both_hands(dx=0.051, dz=-0.221), "torso_pitch": 0.416, "waist_z": -0.058,
+             "com_x": 0.016, "neck_pitch": 0.39},
     ),
     "place_table": TaskShape(
         "place_table", 5.8, start=HOLD_BOX,
         goal={k: -v for k, v in HOLD_BOX.items()},
-        via={**_both_hands(dx=0.06, dz=0.02), "torso_pitch": 0.12, "com_x": 0.006,
-             "neck_pitch": 0.1},
+        via={**_both_hands(dx=0.102, dz=0.034), "torso_pitch": 0.156, "com_x": 0.008,
+             "neck_pitch": 0.13},
     ),
     "place_container": TaskShape(
         "place_container", 5.8, start=HOLD_BOX,
         goal={k: -v for k, v in HOLD_BOX.items()},
-        via={**_both_hands(dx=0.05, dz=0.08), "torso_pitch": 0.05, "neck_pitch": -0.1,
-             "torso_yaw": -0.1},
+        via={**_both_hands(dx=0.085, dz=0.136), "torso_pitch": 0.065, "neck_pitch": -0.13,
+             "torso_yaw": -0.13},
     ),
     "place_person": TaskShape(
         "place_person", 5.8, start=HOLD_BOX,
         goal={k: -v for k, v in HOLD_BOX.items()},
-        via={**_both_hands(dx=0.08, dz=0.04), "torso_pitch": 0.08, "com_x": 0.008,
-             "neck_pitch": -0.05, "torso_yaw": 0.12, "neck_yaw": 0.15},
+        via={**_both_hands(dx=0.136, dz=0.068), "torso_pitch": 0.104, "com_x": 0.01,
+             "neck_pitch": -0.065, "torso_yaw": 0.156, "neck_yaw": 0.195},
     ),
 }
 """Handling a box (Fig. S2): three ways of picking it up, four of placing it."""
 
 OBSTACLE_DETOURS: dict[str, dict[str, float]] = {
     "none": {},
-    "front_box": {"r_hand_z": 0.05, "r_hand_y": -0.015},
-    "side_box": {"r_hand_y": -0.045, "r_hand_z": 0.015},
+    "front_box": {"r_hand_z": 0.075, "r_hand_y": -0.022},
+    "side_box": {"r_hand_y": -0.068, "r_hand_z": 0.022},
     # test-only layouts (new places, inside the spread of the training ones)
-    "front_low": {"r_hand_z": 0.035},
-    "side_near": {"r_hand_y": -0.03, "r_hand_z": 0.03},
-    "between_two": {"r_hand_z": 0.025, "r_hand_y": -0.025},
+    "front_low": {"r_hand_z": 0.053},
+    "side_near": {"r_hand_y": -0.045, "r_hand_z": 0.045},
+    "between_two": {"r_hand_z": 0.038, "r_hand_y": -0.038},
 }
 """Detours of the right hand around an obstacle (a mid-motion bump), Fig. S3."""
