@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import click
@@ -67,7 +68,7 @@ def replay(log: Path, out: Path, as_json: bool, **options) -> None:
     """Replay an operator LOG under a synthetic network, through predictor and IK."""
     model = options["model"]
     config = _config(options)
-    with click.progressbar(length=1, label="replay", file=click.get_text_stream("stderr"),
+    with click.progressbar(length=1, label="replay", file=sys.stderr,
                            show_eta=False) as bar:
         def progress(done: int, total: int) -> None:
             bar.length = total
@@ -109,7 +110,7 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
                      {"model": str(model) if model else None, "config": config.to_dict()})
     failures = []
     with click.progressbar(length=len(jobs), label="batch replay",
-                           file=click.get_text_stream("stderr")) as bar:
+                           file=sys.stderr) as bar:
         def on_result(result) -> None:
             bar.update(1)
             if result.status == "failed":
@@ -144,7 +145,7 @@ def demo(out: Path, workers: int, seed: int) -> None:
         click.echo(label, err=True)
         if total:
             bar_holder["bar"] = click.progressbar(length=total,
-                                                  file=click.get_text_stream("stderr"))
+                                                  file=sys.stderr)
 
     def progress(_result) -> None:
         bar_holder["bar"].update(1)

@@ -1,0 +1,175 @@
+"""The replay: determinism, what it writes, compensation, trace-driven delays, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from teleoplog.channels import HAND_CHANNELS, REFERENCE_CHANNELS
+from teleoplog.errors import ConfigError, LogFormatError
+from teleoplog.log import LogReader, LogWriter
+from teleoplog.log import topics as tp
+from teleoplog.replay.api import replay_log
+from teleoplog.replay.config import ReplayConfig
+from teleoplog_cli.main import cli
+
+REPLAY_TOPICS = {tp.OPERATOR_REFERENCE, tp.RECEIVED_PACKETS, tp.PREDICTOR_STATE,
+                 tp.PREDICTOR_DELAYED, tp.PREDICTOR_PREDICTED, tp.CONTROLLER_REFERENCE,
+                 tp.ROBOT_ACHIEVED, tp.OPERATOR_FEEDBACK, tp.ROBOT_JOINT_STATES, tp.TF,
+                 tp.ROBOT_STATUS}
+
+
+@pytest.fixture(scope="module")
+def compensated(tmp_path_factory, sample_model, test_log):
+    out = tmp_path_factory.mktemp("replay") / "promp.mcap"
+    result, summary = replay_log(test_log, out, sample_model, ReplayConfig(seed=3))
+    return out, result, summary
+
+
+def test_output_holds_every_stream_with_provenance(compensated, test_log):
+    out, result, summary = compensated
+    reader = LogReader(out)
+    assert set(reader.topics()) == REPLAY_TOPICS
+    ticks = len(result.ticks.tick_ns)
+    for topic in (tp.PREDICTOR_STATE, tp.CONTROLLER_REFERENCE, tp.ROBOT_JOINT_STATES, tp.TF):
+        assert reader.topics()[topic].count == ticks
+    provenance = reader.metadata_value("provenance", "config")
+    assert provenance["seed"] == 3 and provenance["forward_delay"] == "paper:tau_fd=0.75"
+    inputs = reader.metadata_value("provenance", "inputs")
+    assert inputs[0]["path"] == str(test_log) and len(inputs[0]["sha256"]) == 64
+    packets = reader.columns(tp.RECEIVED_PACKETS)
+    sent = reader.columns(tp.OPERATOR_REFERENCE)
+    assert packets.values.shape[1] == len(REFERENCE_CHANNELS)
+    assert len(packets.stamps_ns) == len(sent.stamps_ns)  # no loss by default
+
+
+def test_measured_forward_delay_follows_the_papers_model(compensated):
+    _, result, _ = compensated
+    delays = result.deliveries.delay_ns / 1e9
+    assert abs(delays.mean() - 0.75) < 0.02 and abs(delays.std() - 0.1) < 0.02
+    assert result.deliveries.n_reordered > 0  # jitter of 100 ms at 10 ms spacing reorders
+
+
+def test_compensation_beats_the_delayed_robot(compensated, sample_model, test_log):
+    _, _, with_prediction = compensated
+    _, without = replay_log(test_log, None, sample_model,
+                            ReplayConfig(seed=3, predictor="delayed"))
+    assert with_prediction["task"] == "reach_bottle_table"
+    for channel in ("r_hand_x", "r_hand_y", "r_hand_z"):
+        assert with_prediction["feedback_rms"][channel] < without["feedback_rms"][channel]
+
+
+def test_operator_sees_a_constant_backward_delay(compensated):
+    _, result, _ = compensated
+    shown = result.feedback_ns - result.ticks.tick_ns[result.playout.index]
+    assert np.all(shown == 750_000_000)
+
+
+def test_same_seed_is_byte_identical_and_another_seed_differs(tmp_path, test_log):
+    config = {"predictor": "delayed", "ik": False}
+    paths = [tmp_path / f"{name}.mcap" for name in ("a", "b", "c")]
+    replay_log(test_log, paths[0], None, ReplayConfig(**config, seed=1))
+    replay_log(test_log, paths[1], None, ReplayConfig(**config, seed=1))
+    replay_log(test_log, paths[2], None, ReplayConfig(**config, seed=2))
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    assert paths[0].read_bytes() != paths[2].read_bytes()
+
+
+def test_trace_driven_replay_reuses_recorded_delays(tmp_path, test_log):
+    trace = tmp_path / "robot.mcap"
+    delays = (300 + 40 * np.sin(np.arange(400) / 7.0)).astype(np.int64) * 1_000_000
+    with LogWriter(trace) as writer:
+        for seq, delay in enumerate(delays.tolist()):
+            send = seq * 10_000_000
+            writer.write_packet(tp.RECEIVED_PACKETS, seq, send, send + delay, ("x",), [0.0])
+    result, _ = replay_log(test_log, None, None, ReplayConfig(
+        predictor="delayed", ik=False, delays_from=str(trace)))
+    measured = result.deliveries.delay_ns[np.argsort(result.deliveries.index)]
+    assert np.array_equal(measured[:400], delays)
+
+
+def test_no_ik_robot_achieves_the_reference(tmp_path, test_log):
+    result, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed", ik=False))
+    assert np.array_equal(result.ticks.achieved, result.ticks.reference)
+    assert result.ticks.joint_positions is None
+
+
+def test_ik_keeps_the_feet_and_tracks_the_hands(compensated):
+    _, result, _ = compensated
+    ticks = result.ticks
+    for sole in ("l_sole", "r_sole"):
+        xyz = ticks.frames[sole][0]
+        assert np.abs(xyz - xyz[0]).max() < 1e-3
+    hands = [REFERENCE_CHANNELS.index(c) for c in HAND_CHANNELS]
+    error = ticks.achieved[:, hands] - ticks.reference[:, hands]
+    assert np.sqrt(np.mean(error**2)) < 0.01
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"backward_delay_s": -0.1}, "backward delay"),
+    ({"jitter_buffer_s": -1.0}, "jitter buffer"),
+    ({"predictor": "oracle"}, "unknown predictor"),
+    ({"tick_rate_hz": 0.0}, "rates must be positive"),
+])
+def test_impossible_options(options, message):
+    with pytest.raises(ConfigError, match=message):
+        ReplayConfig(**options)
+
+
+def test_bad_delay_model_spec(test_log):
+    with pytest.raises(ConfigError):
+        replay_log(test_log, None, None, ReplayConfig(predictor="delayed", ik=False,
+                                                      forward_delay="normal:mean=-1,std=x"))
+
+
+def _operator_log(path, values, stamps=None, names=REFERENCE_CHANNELS):
+    stamps = np.arange(len(values)) * 10_000_000 if stamps is None else stamps
+    with LogWriter(path) as writer:
+        for stamp, row in zip(stamps, values, strict=True):
+            writer.write_reference(tp.OPERATOR_REFERENCE, int(stamp), names, row)
+    return path
+
+
+def test_bad_operator_streams(tmp_path):
+    base = np.tile(np.linspace(0, 1, len(REFERENCE_CHANNELS)), (50, 1))
+    nan = base.copy()
+    nan[10, 3] = np.nan
+    cases = {
+        "nan": _operator_log(tmp_path / "nan.mcap", nan),
+        "backwards": _operator_log(tmp_path / "back.mcap", base,
+                                   np.r_[np.arange(25), np.arange(25)] * 10_000_000),
+        "one": _operator_log(tmp_path / "one.mcap", base[:1]),
+    }
+    for name, path in cases.items():
+        with pytest.raises(LogFormatError):
+            replay_log(path, None, None, ReplayConfig(predictor="delayed", ik=False))
+        assert name
+
+
+def test_model_channels_must_be_in_the_log(tmp_path, sample_model):
+    log = _operator_log(tmp_path / "few.mcap", np.zeros((50, 2)), names=("a", "b"))
+    result = CliRunner().invoke(cli, ["replay", str(log), "--model", str(sample_model),
+                                      "--out", str(tmp_path / "o.mcap")])
+    assert result.exit_code == 2 and "channels" in result.output
+    assert not (tmp_path / "o.mcap").exists()
+
+
+def test_short_log_and_long_delays_do_not_crash(tmp_path, sample_model, test_log):
+    reader = LogReader(test_log).columns(tp.OPERATOR_REFERENCE)
+    short = _operator_log(tmp_path / "short.mcap", reader.values[:40])
+    _, summary = replay_log(short, None, sample_model, ReplayConfig())
+    assert summary["ticks"] > 40
+    _, far = replay_log(test_log, None, sample_model,
+                        ReplayConfig(forward_delay="constant:3.0", backward_delay_s=3.0))
+    assert all(np.isfinite(v) for v in far["feedback_rms"].values())
+
+
+def test_cli_replay_and_json(tmp_path, test_log):
+    out = tmp_path / "cli.mcap"
+    result = CliRunner().invoke(cli, ["replay", str(test_log), "--predictor", "delayed",
+                                      "--no-ik", "--out", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    assert out.exists() and '"feedback_rms"' in result.output
+    missing = CliRunner().invoke(cli, ["replay", str(test_log), "--out", str(out)])
+    assert missing.exit_code == 2 and "--model" in missing.output
