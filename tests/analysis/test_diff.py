@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from teleoplog_cli.main import cli
 
 from teleoplog.analysis.diff import ToleranceRules, diff_logs
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogWriter
+from teleoplog_cli.main import cli
 
 NAMES = ("a", "b")
 

@@ -12,7 +12,6 @@ from rosbags.rosbag1 import Writer as Rosbag1Writer
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Rosbag2Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from teleoplog_cli.main import cli
 
 from teleoplog.channels import POSTURE_CHANNELS, REFERENCE_CHANNELS
 from teleoplog.data.demo_logs import load_demonstrations, write_dataset
@@ -31,6 +30,7 @@ from teleoplog.errors import ConfigError, ImportFormatError, TeleoplogError
 from teleoplog.log import LogReader
 from teleoplog.log.topics import OPERATOR_REFERENCE, OPERATOR_SEGMENTS, ROBOT_JOINT_STATES, TF
 from teleoplog.timebase import NS_PER_S, TICK_NS
+from teleoplog_cli.main import cli
 
 XSENS_DATA = Path("/work/shared/data/xsens_putasidebox")
 

@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from mcap.reader import make_reader
-from teleoplog_cli.main import cli
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demo_logs import write_dataset
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log.topics import OPERATOR_REFERENCE
 from teleoplog.timebase import TICK_NS
+from teleoplog_cli.main import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 

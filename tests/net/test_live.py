@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from teleoplog_cli.commands.net import stream, udp
 
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogReader, LogWriter
@@ -24,6 +23,7 @@ from teleoplog.net.logs import read_packets
 from teleoplog.net.recorder import UdpRecorder
 from teleoplog.net.streamer import stream_log
 from teleoplog.net.wire import MAX_DATAGRAM_BYTES, encode_data, encode_hello
+from teleoplog_cli.commands.net import stream, udp
 
 MS = 1_000_000
 NAMES = ("com_x", "r_hand_z", "neck_yaw")

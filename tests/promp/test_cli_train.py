@@ -2,6 +2,7 @@ import importlib.util
 
 import pytest
 from click.testing import CliRunner
+
 from teleoplog_cli.main import cli
 
 
