@@ -12,9 +12,11 @@ from teleoplog.sim.joints import CONTROLLED_JOINTS, HOME_JOINT_POSITIONS
 from teleoplog.sim.model import JointServo, ModelConfig, export_mjcf, load_robot_model
 from teleoplog.sim.simulator import RobotSimulator
 from teleoplog.sim.state import RobotState
+from teleoplog.sim.stream import CameraFrame, SimulationResult, simulate_joint_stream
 
 __all__ = [
     "CONTROLLED_JOINTS",
+    "CameraFrame",
     "HOME_JOINT_POSITIONS",
     "CameraConfig",
     "CamerasUnavailable",
@@ -23,7 +25,9 @@ __all__ = [
     "RobotSimulator",
     "RobotState",
     "SimConfig",
+    "SimulationResult",
     "export_mjcf",
     "load_robot_model",
     "rendering_unavailable_reason",
+    "simulate_joint_stream",
 ]

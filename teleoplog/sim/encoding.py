@@ -47,7 +47,9 @@ def encode_png(frame: np.ndarray) -> bytes:
             + chunk(b"IDAT", zlib.compress(rows.tobytes(), 6)) + chunk(b"IEND", b""))
 
 
-def encode_frame(frame: np.ndarray, image_format: str = "jpeg", quality: int = 85) -> tuple[bytes, str]:
+def encode_frame(
+    frame: np.ndarray, image_format: str = "jpeg", quality: int = 85
+) -> tuple[bytes, str]:
     """Encoded bytes and the CompressedImage ``format`` actually used ("jpeg" or "png")."""
     frame = _check_frame(frame)
     if image_format == "jpeg" and _PILImage is not None:

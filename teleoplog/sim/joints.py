@@ -46,7 +46,7 @@ def joint_indices(joint_names: Sequence[str]) -> np.ndarray:
     position = {name: i for i, name in enumerate(CONTROLLED_JOINTS)}
     unknown = [name for name in joint_names if name not in position]
     if unknown:
-        raise ConfigError(f"unknown joint names (not among the 32 controlled): {', '.join(unknown)}")
+        raise ConfigError(f"unknown joint names (not controlled ones): {', '.join(unknown)}")
     if len(set(joint_names)) != len(joint_names):
         raise ConfigError("joint names are repeated in a command")
     return np.array([position[name] for name in joint_names], dtype=np.intp)

@@ -15,7 +15,9 @@ What is added to the URDF (see docs/simulation.md for the reasons):
 - contacts: the robot's collision geoms touch the floor only (no self collision); the
   feet are the URDF's thin sole boxes, friction 1 (Gazebo's mu), condim 3, a stiff
   contact (solref 5 ms);
-- a head camera (on the ``head`` link, looking forward) and a fixed third-person camera.
+- a head camera (on the ``head`` link, looking forward) and a fixed third-person camera;
+  the meshes are decimated on a 6 mm grid (teleoplog.sim.meshes) so that software
+  rendering stays fast.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import numpy as np
 from teleoplog.errors import ConfigError, ModelError
 from teleoplog.sim._mujoco import mujoco
 from teleoplog.sim.joints import CONTROLLED_JOINTS
+from teleoplog.sim.meshes import cluster_decimate, read_binary_stl
 
 DEFAULT_MODEL_NAME = "iCubGazeboV2_7"
 FLOATING_BASE_JOINT = "floating_base"
@@ -111,6 +114,8 @@ class ModelConfig:
     foot_condim: int = 3
     contact_timeconst: float = 0.005
     servo_overrides: tuple[tuple[str, JointServo], ...] = ()
+    visual_mesh_cell_m: float = 0.006
+    render_samples: int = 0
     head_camera_fovy_deg: float = 60.0
     third_person_eye: tuple[float, float, float] = (1.6, -1.1, 1.0)
     third_person_target: tuple[float, float, float] = (0.0, 0.0, 0.45)
@@ -128,6 +133,13 @@ class ModelConfig:
                 f"contact time constant ({self.contact_timeconst} s) must be at least twice "
                 f"the physics timestep ({self.timestep} s)"
             )
+        if not (np.isfinite(self.visual_mesh_cell_m) and 0 <= self.visual_mesh_cell_m <= 0.05):
+            raise ConfigError(
+                "visual mesh cell must be in [0, 0.05] m (0: full meshes), "
+                f"got {self.visual_mesh_cell_m}"
+            )
+        if self.render_samples not in (0, 1, 2, 4, 8):
+            raise ConfigError(f"render samples must be 0, 1, 2, 4 or 8, got {self.render_samples}")
         unknown = [name for name, _ in self.servo_overrides if name not in CONTROLLED_JOINTS]
         if unknown:
             raise ConfigError(f"servo overrides name unknown joints: {', '.join(unknown)}")
@@ -236,18 +248,18 @@ def _add_scenery(spec: mujoco.MjSpec, config: ModelConfig, floor_height: float) 
         builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
         rgb1=[0.25, 0.3, 0.35], rgb2=[0.75, 0.75, 0.7], width=256, height=256,
     )
-    material = spec.add_material(name="floor", texrepeat=[8, 8], reflectance=0.0)
+    material = spec.add_material(name="floor", texrepeat=[2, 2], texuniform=True,
+                                 reflectance=0.0)
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "checker"
     spec.worldbody.add_geom(
-        name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[4.0, 4.0, 0.05],
+        name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20.0, 20.0, 0.05],
         pos=[0.0, 0.0, floor_height], material="floor",
         contype=0, conaffinity=_ROBOT_CONTACT_BIT, condim=config.foot_condim,
         friction=[config.foot_friction, 0.005, 0.0001],
     )
-    spec.worldbody.add_light(pos=[0.5, -0.5, 3.0], dir=[-0.2, 0.2, -1.0], diffuse=[0.8] * 3,
-                             castshadow=False)
-    spec.worldbody.add_light(pos=[2.0, 1.0, 2.0], dir=[-1.0, -0.5, -0.8], diffuse=[0.4] * 3,
-                             castshadow=False)
+    for direction, diffuse in (([-0.2, 0.3, -1.0], 0.7), ([-1.0, -0.5, -0.6], 0.35)):
+        spec.worldbody.add_light(type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, pos=[0, 0, 3],
+                                 dir=direction, diffuse=[diffuse] * 3, castshadow=False)
     eye = np.array(config.third_person_eye, dtype=float)
     target = np.array(config.third_person_target, dtype=float)
     if np.linalg.norm(eye - target) < 1e-6:
@@ -258,6 +270,7 @@ def _add_scenery(spec: mujoco.MjSpec, config: ModelConfig, floor_height: float) 
     )
     spec.visual.global_.offwidth = MAX_CAMERA_SIZE[0]
     spec.visual.global_.offheight = MAX_CAMERA_SIZE[1]
+    spec.visual.quality.offsamples = config.render_samples
 
 
 def _set_contacts(spec: mujoco.MjSpec, config: ModelConfig) -> None:
@@ -331,10 +344,27 @@ def _sole_to_floor_offset(spec: mujoco.MjSpec) -> float:
     return float(np.mean(offsets))
 
 
+def _decimate_meshes(spec: mujoco.MjSpec, cell: float) -> None:
+    """Replace each binary-STL mesh by its clustered version on a ``cell`` grid (m)."""
+    for mesh in spec.meshes:
+        corners = read_binary_stl(mesh.file) if mesh.file else None
+        if corners is None:
+            continue
+        vertices, faces = cluster_decimate(corners * np.asarray(mesh.scale), cell)
+        if len(vertices) < 8 or len(faces) < 8:
+            continue  # too small for this grid: keep the original
+        mesh.file = ""
+        mesh.scale = [1.0, 1.0, 1.0]
+        mesh.uservert = vertices.ravel().tolist()
+        mesh.userface = faces.ravel().tolist()
+
+
 def build_spec(config: ModelConfig) -> tuple[mujoco.MjSpec, float]:
     """The model specification and the floor height (z of the floor's top, m)."""
     spec = mujoco.MjSpec.from_string(mujoco_urdf_text(config.model_name))
     spec.modelname = f"teleoplog_{config.model_name}"
+    if config.visual_mesh_cell_m > 0:
+        _decimate_meshes(spec, config.visual_mesh_cell_m)
     for name in SOLE_SITES.values():
         spec.body(name).add_site(name=name)
     _set_contacts(spec, config)
@@ -423,7 +453,9 @@ def _resolve(model: mujoco.MjModel, config: ModelConfig, floor_height: float) ->
 
 
 @functools.lru_cache(maxsize=8)
-def load_robot_model(config: ModelConfig = ModelConfig(), cache_dir: Path | None = None) -> RobotModel:
+def load_robot_model(
+    config: ModelConfig = ModelConfig(), cache_dir: Path | None = None
+) -> RobotModel:
     """The compiled iCub model for ``config``: built once per process (and, with a
     ``cache_dir``, saved there as an ``.mjb`` keyed by MuJoCo version, URDF and config)."""
     model, floor_height = _load_or_compile(config, cache_dir)

@@ -90,7 +90,9 @@ class RobotSimulator:
         self._fallen = False
         state = self._measure()
         if state.fallen:
-            raise ConfigError("the robot cannot stand in the initial posture (it fell while settling)")
+            raise ConfigError(
+                "the robot cannot stand in the initial posture (it fell while settling)"
+            )
         return state
 
     def _place_base_on_floor(self) -> None:
@@ -197,7 +199,7 @@ class RobotSimulator:
         return forces, other_contact
 
     def _measure(self, elapsed_ns: int = 0) -> RobotState:
-        model, data, robot, config = self.model, self.data, self.robot, self.config
+        data, robot, config = self.data, self.robot, self.config
         forces, other_contact = self._foot_forces()
         base = robot.base_qpos
         base_height = float(data.qpos[base + 2])
@@ -244,6 +246,11 @@ class RobotSimulator:
     def cameras_available(self) -> bool:
         """False when offscreen rendering is impossible here (frames are then skipped)."""
         return self._camera_rig().available
+
+    @property
+    def cameras_unavailable_reason(self) -> str | None:
+        """Why cameras cannot render here (None when they can)."""
+        return self._camera_rig().unavailable_reason
 
     def _camera_rig(self) -> CameraRig:
         if self._cameras is None:
