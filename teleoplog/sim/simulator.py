@@ -22,6 +22,9 @@ from teleoplog.sim.state import RobotState
 from teleoplog.timebase import NS_PER_S
 
 _FEET = ("left", "right")
+BODY_FRAMES = ("root_link", "r_hand", "l_hand", "head")
+"""URDF links whose frames the state reports (MuJoCo bodies keep the link frames)."""
+FRAME_NAMES = (*BODY_FRAMES, "l_sole", "r_sole")
 
 
 def _quat_wxyz_to_xyzw(quat: np.ndarray) -> np.ndarray:
@@ -54,6 +57,7 @@ class RobotSimulator:
         self._fallen = False
         self._state: RobotState | None = None
         self._ranges = self.robot.joint_ranges
+        self._frame_bodies = {name: self.model.body(name).id for name in BODY_FRAMES}
 
     # ----------------------------------------------------------------------------- reset
     def reset(
@@ -213,6 +217,16 @@ class RobotSimulator:
                 or self._no_contact_ns > round(config.contact_loss_s * NS_PER_S)):
             self._fallen = True
         q = data.qpos[robot.joint_qpos].copy()
+        frame_poses = np.zeros((len(FRAME_NAMES), 7))
+        for row, body in enumerate(self._frame_bodies.values()):
+            frame_poses[row, :3] = data.xpos[body]
+            frame_poses[row, 3:] = _quat_wxyz_to_xyzw(data.xquat[body])
+        for row, side in enumerate(_FEET, start=len(BODY_FRAMES)):
+            site = robot.sole_site[side]
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, data.site_xmat[site])
+            frame_poses[row, :3] = data.site_xpos[site]
+            frame_poses[row, 3:] = _quat_wxyz_to_xyzw(quat)
         self._state = RobotState(
             time_ns=self._time_ns,
             joint_names=CONTROLLED_JOINTS,
@@ -226,11 +240,13 @@ class RobotSimulator:
             left_foot_force=forces["left"],
             right_foot_force=forces["right"],
             fallen=self._fallen,
+            frame_names=FRAME_NAMES,
+            frame_poses=frame_poses,
         )
         return self._state
 
     @property
-    def state(self) -> RobotState:
+    def last_state(self) -> RobotState:
         """The latest state (after the last reset or step)."""
         if self._state is None:
             raise ConfigError("the simulator has not been reset yet")

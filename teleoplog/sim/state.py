@@ -14,6 +14,7 @@ class RobotState:
     Joint arrays follow ``joint_names`` (the 32 controlled joints). The base is the
     URDF's ``root_link`` (its own x axis points backward). Foot forces are the floor's
     force on each foot (N, world frame). ``tracking_error`` is command - measured (rad).
+    ``effort`` is the servo torque (N m).
     """
 
     time_ns: int
@@ -28,6 +29,9 @@ class RobotState:
     left_foot_force: np.ndarray
     right_foot_force: np.ndarray
     fallen: bool
+    frame_names: tuple[str, ...] = ()
+    frame_poses: np.ndarray | None = None
+    """(F, 7) poses x y z qx qy qz qw of ``frame_names`` (URDF frames) in the world."""
 
     @property
     def tracking_error(self) -> np.ndarray:

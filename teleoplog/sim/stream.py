@@ -56,6 +56,9 @@ class SimulationResult:
     left_foot_force: np.ndarray
     right_foot_force: np.ndarray
     fallen: np.ndarray
+    frame_names: tuple[str, ...] = ()
+    frame_poses: np.ndarray | None = None
+    """(T, F, 7) world poses (x y z qx qy qz qw) of the URDF frames ``frame_names``."""
     frames: list[CameraFrame] = field(default_factory=list)
     cameras_unavailable_reason: str | None = None
 
@@ -98,6 +101,7 @@ class SimulationResult:
             com=stack("com"),
             left_foot_force=stack("left_foot_force"), right_foot_force=stack("right_foot_force"),
             fallen=np.array([state.fallen for state in states], dtype=bool),
+            frame_names=states[0].frame_names, frame_poses=stack("frame_poses"),
             frames=frames, cameras_unavailable_reason=cameras_unavailable_reason,
         )
 

@@ -36,7 +36,7 @@ def _support_x_range(sim: RobotSimulator) -> tuple[float, float]:
 
 
 def test_reset_stands_the_robot_in_the_home_posture_on_the_world_frame(simulator):
-    state = simulator.state
+    state = simulator.last_state
     assert not state.fallen
     np.testing.assert_allclose(state.q, home_vector(), atol=0.01)
     # The controller's world frame: root_link about waist_z above the soles, x backward
@@ -45,15 +45,20 @@ def test_reset_stands_the_robot_in_the_home_posture_on_the_world_frame(simulator
     assert abs(state.base_quaternion_xyzw[2]) == pytest.approx(1.0, abs=1e-3)
     assert state.com[0] == pytest.approx(HOME_REFERENCE["com_x"], abs=0.005)
     assert abs(state.com[1]) < 0.002
-    for side, site in simulator.robot.sole_site.items():
-        position = simulator.data.site_xpos[site]
-        assert abs(position[2]) < 0.001, side
-        assert abs(position[0]) < 0.005
-        assert position[1] == pytest.approx(0.07 if side == "left" else -0.07, abs=0.005)
+    frames = dict(zip(state.frame_names, state.frame_poses, strict=True))
+    for side in ("l", "r"):
+        sole = frames[f"{side}_sole"]
+        assert abs(sole[2]) < 0.001 and abs(sole[0]) < 0.005
+        assert sole[1] == pytest.approx(0.07 if side == "l" else -0.07, abs=0.005)
+        np.testing.assert_allclose(sole[3:], [0, 0, 0, 1], atol=0.002)  # level, x forward
+        hand = frames[f"{side}_hand"][:3]
+        expected = [HOME_REFERENCE[f"{side}_hand_{axis}"] for axis in "xyz"]
+        np.testing.assert_allclose(hand, expected, atol=0.01)  # the controller's FK
+    np.testing.assert_allclose(frames["root_link"][:3], state.base_position)
 
 
 def test_standing_still_for_five_seconds_the_robot_does_not_fall(simulator):
-    start = simulator.state
+    start = simulator.last_state
     names, home = list(CONTROLLED_JOINTS), home_vector()
     for _ in range(500):
         state = simulator.step(home, names)
@@ -145,7 +150,7 @@ def test_a_violent_motion_makes_the_robot_fall_and_it_stays_fallen(simulator):
     assert not fallen[0] and fallen[-1]
     first = fallen.index(True)
     assert all(fallen[first:])
-    assert simulator.state.base_position[2] < 0.4
+    assert simulator.last_state.base_position[2] < 0.4
 
 
 def test_reset_from_a_given_posture():
