@@ -252,7 +252,7 @@ def _add_scenery(spec: mujoco.MjSpec, config: ModelConfig, floor_height: float) 
                                  reflectance=0.0)
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "checker"
     spec.worldbody.add_geom(
-        name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20.0, 20.0, 0.05],
+        name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20.0, 20.0, 0.5],  # 0.5: render grid (m)
         pos=[0.0, 0.0, floor_height], material="floor",
         contype=0, conaffinity=_ROBOT_CONTACT_BIT, condim=config.foot_condim,
         friction=[config.foot_friction, 0.005, 0.0001],
