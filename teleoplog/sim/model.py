@@ -252,10 +252,12 @@ def _add_scenery(spec: mujoco.MjSpec, config: ModelConfig, floor_height: float) 
                                  reflectance=0.0)
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "checker"
     spec.worldbody.add_geom(
-        name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20.0, 20.0, 0.5],  # 0.5: render grid (m)
+        name=FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[20.0, 20.0, 0.5],  # 40 m square, drawn as a 0.5 m grid
         pos=[0.0, 0.0, floor_height], material="floor",
         contype=0, conaffinity=_ROBOT_CONTACT_BIT, condim=config.foot_condim,
         friction=[config.foot_friction, 0.005, 0.0001],
+        solref=[config.contact_timeconst, 1.0],  # MuJoCo averages both geoms' solref
     )
     for direction, diffuse in (([-0.2, 0.3, -1.0], 0.7), ([-1.0, -0.5, -0.6], 0.35)):
         spec.worldbody.add_light(type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, pos=[0, 0, 3],
