@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import json
 import os
 import re
 import tempfile
@@ -411,24 +412,40 @@ def default_cache_dir() -> Path:
     return Path(base) / "teleoplog" / "sim"
 
 
+def _write_atomically(target: Path, data: bytes) -> None:
+    handle, temporary = tempfile.mkstemp(dir=target.parent, suffix=".tmp")
+    with os.fdopen(handle, "wb") as stream:
+        stream.write(data)
+    os.replace(temporary, target)
+
+
 def _load_or_compile(config: ModelConfig, cache_dir: Path | None) -> tuple[mujoco.MjModel, float]:
+    """The compiled model, from ``cache_dir`` when a valid cached copy is there.
+
+    The cache holds ``icub_<key>.mjb`` and ``icub_<key>.json`` (its SHA-256 and the floor
+    height); a file that does not match its checksum is rebuilt, never given to MuJoCo.
+    """
     if cache_dir is None:
         return _compile(config)
     path = Path(cache_dir) / f"icub_{_cache_key(config)}.mjb"
-    floor_path = path.with_suffix(".floor")
-    if path.is_file() and floor_path.is_file():
+    sidecar = path.with_suffix(".json")
+    if path.is_file() and sidecar.is_file():
         try:
-            return mujoco.MjModel.from_binary_path(str(path)), float(floor_path.read_text())
-        except (ValueError, OSError):
-            pass  # a stale or broken cache file: rebuild it
+            facts = json.loads(sidecar.read_text())
+            data = path.read_bytes()
+            if hashlib.sha256(data).hexdigest() == facts["sha256"]:
+                return mujoco.MjModel.from_binary_path(str(path)), float(facts["floor_height"])
+        except (ValueError, KeyError, OSError):
+            pass  # a stale or broken cache entry: rebuild it
     model, floor_height = _compile(config)
     path.parent.mkdir(parents=True, exist_ok=True)
-    for target, writer in ((path, lambda p: mujoco.mj_saveModel(model, p, None)),
-                           (floor_path, lambda p: Path(p).write_text(repr(floor_height)))):
-        handle, temporary = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        os.close(handle)
-        writer(temporary)
-        os.replace(temporary, target)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, suffix=".mjb")
+    os.close(handle)
+    mujoco.mj_saveModel(model, temporary, None)
+    data = Path(temporary).read_bytes()
+    os.replace(temporary, path)
+    facts = {"sha256": hashlib.sha256(data).hexdigest(), "floor_height": floor_height}
+    _write_atomically(sidecar, json.dumps(facts).encode())
     return model, floor_height
 
 

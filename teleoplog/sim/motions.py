@@ -11,7 +11,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.sim.joints import CONTROLLED_JOINTS, HOME_JOINT_POSITIONS, positions_vector
+from teleoplog.sim.joints import HOME_JOINT_POSITIONS, positions_vector
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 
@@ -32,7 +32,7 @@ def minimum_jerk_waypoints(
 
     Moves between consecutive waypoints take ``durations_s``; the last posture is held
     ``hold_s``. Returns stamps (T,) int64 ns and positions (T, 32) in the order of
-    :data:`CONTROLLED_JOINTS`.
+    :data:`teleoplog.sim.joints.CONTROLLED_JOINTS`.
     """
     if len(waypoints) != len(durations_s) + 1:
         raise ConfigError("need one duration per move (len(waypoints) - 1)")
@@ -72,6 +72,3 @@ def reaching_motion(duration_s: float = 2.0, hold_s: float = 0.5) -> tuple[np.nd
     home = dict(HOME_JOINT_POSITIONS)
     return minimum_jerk_waypoints([home, reach, home], [duration_s, duration_s], hold_s=hold_s)
 
-
-__all__ = ["CONTROLLED_JOINTS", "minimum_jerk_profile", "minimum_jerk_waypoints",
-           "reaching_motion"]

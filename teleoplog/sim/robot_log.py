@@ -34,12 +34,14 @@ from typing import Any
 
 import numpy as np
 
+from teleoplog.errors import ConfigError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import topics as tp
 from teleoplog.log import types as t
 from teleoplog.provenance import provenance
 from teleoplog.sim.config import SimConfig
+from teleoplog.sim.joints import CONTROLLED_JOINTS
 from teleoplog.sim.stream import SimulationResult, simulate_joint_stream
 from teleoplog.timebase import NS_PER_S
 
@@ -138,14 +140,20 @@ def simulate_log(
 ) -> tuple[Path, dict[str, Any]]:
     """Simulate the joint commands of ``joint_log`` and write the robot log ``out``.
 
+    Joints the topic names that are not among the 32 controlled ones (eyes, fingers of
+    a recorded robot) are left out and listed in the summary's ``ignored_joints``.
     Returns the output path and the summary (also stored as ``simulation`` metadata).
     """
     config = config or SimConfig()
     joint_log = Path(joint_log)
     stamps, names, positions = read_joint_stream(joint_log, topic)
-    result = simulate_joint_stream(stamps, names, positions, config,
+    keep = [i for i, name in enumerate(names) if name in CONTROLLED_JOINTS]
+    if not keep:
+        raise ConfigError(f"topic {topic!r} of {joint_log} names none of the controlled joints")
+    ignored = [name for name in names if name not in CONTROLLED_JOINTS]
+    result = simulate_joint_stream(stamps, [names[i] for i in keep], positions[:, keep], config,
                                    start_from_first_command=start_from_first_command)
-    summary = summarize(result)
+    summary = summarize(result) | {"ignored_joints": ignored}
     record = provenance("simulate", {"topic": topic, "start_from_first_command":
                                      start_from_first_command, **config_record(config)},
                         inputs=[joint_log])

@@ -121,6 +121,25 @@ def test_cli_errors_are_teleoplog_errors(joint_log, tmp_path):
     assert not (tmp_path / "x.mcap").exists()
 
 
+def test_joints_other_than_the_controlled_ones_are_ignored(tmp_path):
+    path = tmp_path / "recorded.mcap"
+    names = ["eyes_tilt", "l_elbow", "l_thumb_proximal"]
+    with LogWriter(path) as writer:
+        for k in range(20):
+            writer.write_joint_state("/robot/joint_states", k * 10_000_000, names,
+                                     np.array([0.1, 0.9 + 0.01 * k, 0.2]))
+    _, summary = simulate_log(path, tmp_path / "out.mcap",
+                              SimConfig(cameras=CameraConfig(enabled=False)))
+    assert summary["ignored_joints"] == ["eyes_tilt", "l_thumb_proximal"]
+    measured = LogReader(tmp_path / "out.mcap").columns("/robot/joint_states").column("l_elbow")
+    assert measured[-1] == pytest.approx(1.09, abs=0.03)
+    with LogWriter(tmp_path / "none.mcap") as writer:
+        writer.write_joint_state("/robot/joint_states", 0, ["eyes_tilt"], np.zeros(1))
+    with pytest.raises(TeleoplogError, match="none of the controlled joints"):
+        simulate_log(tmp_path / "none.mcap", tmp_path / "never.mcap")
+    assert not (tmp_path / "never.mcap").exists()
+
+
 def test_the_main_cli_turns_errors_into_one_line(joint_log, tmp_path):
     try:
         from teleoplog_cli.main import cli
