@@ -59,8 +59,12 @@ def synth_motion(task: str, rng: np.random.Generator, *, duration_s: float = 3.0
                  goal_spread: float = 0.1, rest_before_s: tuple[float, float] = (0.5, 1.0),
                  rest_after_s: float = 0.6, cartesian_noise: float = 0.0005,
                  posture_noise: float = 0.002, shape: dict | None = None,
-                 source: str = "") -> SyntheticMotion:
-    """One demonstration of ``task`` (or of a custom ``shape``)."""
+                 shared_variation: bool = False, source: str = "") -> SyntheticMotion:
+    """One demonstration of ``task`` (or of a custom ``shape``).
+
+    ``shared_variation``: one random factor scales every channel's displacement (the whole
+    body reaches further or less far), instead of an independent factor per channel.
+    """
     shape = shape if shape is not None else TASK_SHAPES[task]
     factor = speed_factor if speed_factor is not None else \
         rng.uniform(1 - speed_spread, 1 + speed_spread)
@@ -74,10 +78,14 @@ def synth_motion(task: str, rng: np.random.Generator, *, duration_s: float = 3.0
     s = minimum_jerk(tau)
     bump = np.sin(np.pi * np.clip(tau, 0, 1))
     truth = np.tile(home_vector(), (n, 1))
+    common = 1 + goal_spread * rng.standard_normal()
     for name, (delta, amplitude) in shape.items():
         c = CHANNELS.index(name)
-        delta = delta * (1 + goal_spread * rng.standard_normal())
-        amplitude = amplitude * (1 + goal_spread * rng.standard_normal())
+        if shared_variation:
+            delta, amplitude = delta * common, amplitude * common
+        else:
+            delta = delta * (1 + goal_spread * rng.standard_normal())
+            amplitude = amplitude * (1 + goal_spread * rng.standard_normal())
         truth[:, c] += delta * s + amplitude * bump
     cartesian = np.array([i < 9 for i in range(len(CHANNELS))])
     noise = np.where(cartesian, cartesian_noise, posture_noise)

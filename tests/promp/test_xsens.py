@@ -1,0 +1,51 @@
+"""Real motion (optional): hands of the Xsens "put aside box" recordings, if present.
+
+Train on p1-p5, test on p6: conditioned on everything observed up to t (Appendix IV-H),
+the ProMP predicts the hands 1 s ahead better than the delayed signal y(t) does.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teleoplog.predictors import PredictorConfig
+from teleoplog.promp import ChannelwisePosterior, Demonstration, detect_motion, train_model
+from teleoplog.promp.time_modulation import covariance_factors, likelihood_alpha
+
+DATA = Path("/work/shared/data/xsens_putasidebox")
+CHANNELS = ("r_hand_x", "r_hand_y", "r_hand_z", "l_hand_x", "l_hand_y", "l_hand_z")
+RIGHT_HAND, LEFT_HAND = slice(70, 73), slice(98, 101)   # 0-based columns (README)
+
+pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="Xsens recordings not present")
+
+
+def _load(i: int) -> Demonstration:
+    data = np.loadtxt(DATA / f"p{i}.csv", delimiter=",")
+    values = np.concatenate([data[:, RIGHT_HAND], data[:, LEFT_HAND]], axis=1)
+    stamps = np.arange(len(values), dtype=np.int64) * 10_000_000   # 100 Hz
+    return Demonstration(stamps, values, CHANNELS, "put_aside_box", f"p{i}.csv")
+
+
+def test_promp_beats_delayed_one_second_ahead_on_a_held_out_recording():
+    model = train_model([_load(i) for i in range(1, 6)])
+    demo = _load(6)
+    task = model.tasks[0]
+    noise = np.full(len(CHANNELS), PredictorConfig().cartesian_noise_std ** 2)
+    onset, _ = detect_motion(demo.stamps_ns, demo.values, CHANNELS, model.segmentation)
+    t_s = (demo.stamps_ns - demo.stamps_ns[onset]) / 1e9
+    ahead = 100  # samples: 1 s
+    promp_errors, delayed_errors = [], []
+    for k in range(onset + 50, len(t_s) - ahead, 5):
+        seen = slice(onset, k + 1)
+        alpha = likelihood_alpha(task.alphas, t_s[seen], demo.values[seen], task.weight_mean,
+                                 covariance_factors(task.weight_cov), task.mean_duration_s,
+                                 model.basis, noise)
+        posterior = ChannelwisePosterior(task.weight_mean, task.weight_cov, noise)
+        phases = np.clip(alpha * t_s[seen] / task.mean_duration_s, 0, 1)
+        posterior.condition_batch(model.basis(phases), demo.values[seen])
+        phase = min(alpha * t_s[k + ahead] / task.mean_duration_s, 1.0)
+        predicted = posterior.mean_at(model.basis(phase))
+        promp_errors.append(np.abs(predicted - demo.values[k + ahead]).mean())
+        delayed_errors.append(np.abs(demo.values[k] - demo.values[k + ahead]).mean())
+    assert np.mean(promp_errors) < 0.7 * np.mean(delayed_errors)
