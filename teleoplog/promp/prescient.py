@@ -236,7 +236,10 @@ class PrescientPredictor:
                 self._hand_back("delayed")
             elif phase < 1.0 and latest - motion.last_refit_ns >= self.config.refit_interval_ns:
                 self._refit(now_ns, tau_b_ns)
-        elif self.mode in ("fallback", "delayed") and resting and self._blend is None:
+        elif self.mode == "delayed" and self._blend is None:
+            # The motion had ended (a rest) before the hand-back: ready for the next onset.
+            self._end_motion()
+        elif self.mode == "fallback" and resting and self._blend is None:
             self._end_motion()
 
     def _end_motion(self) -> None:

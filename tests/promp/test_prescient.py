@@ -135,3 +135,19 @@ def test_bad_configurations_are_config_errors():
         make_predictor("promp", None)
     with pytest.raises(ConfigError, match="unknown predictor"):
         make_predictor("oracle", None)
+
+
+def test_consecutive_motions_are_each_recognised(trained_model, test_motions):
+    """Two motions in one stream: back to idle after the first, the second recognised."""
+    first, second = test_motions[0], test_motions[5]
+    offset = first.demo.stamps_ns[-1] + 10_000_000 - second.demo.stamps_ns[0]
+    from teleoplog.promp import Demonstration
+
+    both = Demonstration(np.concatenate([first.demo.stamps_ns, second.demo.stamps_ns + offset]),
+                         np.concatenate([first.demo.values, second.demo.values]),
+                         first.demo.channels, "both")
+    outputs = replay(make_predictor("promp", trained_model), both, TAU, TAU).started().outputs
+    tasks = [o.task for o in outputs]
+    recognised = [t for i, t in enumerate(tasks) if t and (i == 0 or tasks[i - 1] != t)]
+    assert recognised == [first.demo.task, second.demo.task]
+    assert [o.mode for o in outputs].count("fallback") == 0
