@@ -21,6 +21,8 @@ CONTINUOUS_SPAN = 1.25
 """The continuous search covers [min S_alpha / 1.25, max S_alpha * 1.25]."""
 CONTINUOUS_GRID = 41
 """Grid points of the continuous search, before its bounded 1-D refinement."""
+MIN_LOG_ALPHA_SPREAD = 0.02
+"""The smallest standard deviation of log alpha in the prior of :func:`likelihood_alpha`."""
 REFINE_SPAN = 1.1
 REFINE_GRID = 9
 """A re-estimate near a previous alpha searches [alpha / 1.1, alpha * 1.1] on 9 points."""
@@ -128,23 +130,34 @@ def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
                      weight_mean: np.ndarray, cov_factors: np.ndarray, duration_s: float,
                      basis: RBFBasis, noise_var: np.ndarray,
                      around: float | None = None) -> float:
-    """alpha maximising the marginal likelihood of the observations (beyond S18).
+    """alpha maximising the posterior p(alpha | y) (beyond S18): the marginal likelihood of
+    the observations times a log-normal prior fitted to S_alpha,k.
 
     Unlike S18's distance to the prior mean, the likelihood lets the learned covariance
     explain a larger or smaller motion, so a motion's amplitude is not mistaken for its
-    speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w; ``around``
+    speed; the prior keeps alpha near the demonstrated ones while the first observations
+    (the slow start of a motion) say little about the speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w; ``around``
     as in :func:`continuous_alpha`.
     """
     grid = _search_grid(candidates, around)
     t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
+    log_candidates = np.log(np.asarray(candidates, dtype=np.float64))
+    centre = float(log_candidates.mean())
+    spread = max(float(log_candidates.std()), MIN_LOG_ALPHA_SPREAD)
+
+    def log_prior(alpha: np.ndarray) -> np.ndarray:
+        return -0.5 * ((np.log(alpha) - centre) / spread) ** 2
+
     scores = log_marginal_likelihoods(grid, t_fit, y_fit, weight_mean, cov_factors,
-                                      duration_s, basis, noise_var)
+                                      duration_s, basis, noise_var) + log_prior(grid)
     best = int(np.argmax(scores))
     lower, upper = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
 
     def objective(alpha: float) -> float:
-        return -float(log_marginal_likelihoods(np.array([alpha]), t_fit, y_fit, weight_mean,
-                                               cov_factors, duration_s, basis, noise_var)[0])
+        point = np.array([alpha])
+        return -float(log_marginal_likelihoods(point, t_fit, y_fit, weight_mean, cov_factors,
+                                               duration_s, basis, noise_var)[0]
+                      + log_prior(point)[0])
 
     result = minimize_scalar(objective, bounds=(lower, upper), method="bounded",
                              options={"xatol": 1e-3 * grid[best]})
