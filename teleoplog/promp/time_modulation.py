@@ -136,8 +136,9 @@ def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
     Unlike S18's distance to the prior mean, the likelihood lets the learned covariance
     explain a larger or smaller motion, so a motion's amplitude is not mistaken for its
     speed; the prior keeps alpha near the demonstrated ones while the first observations
-    (the slow start of a motion) say little about the speed. ``cov_factors`` from :func:`covariance_factors` of the task's Sigma_w; ``around``
-    as in :func:`continuous_alpha`.
+    (the slow start of a motion) say little about the speed. ``cov_factors``: from
+    :func:`covariance_factors` of the task's Sigma_w; ``around``: as in
+    :func:`continuous_alpha`.
     """
     grid = _search_grid(candidates, around)
     t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
