@@ -1,0 +1,111 @@
+"""Demonstration logs: writing generated datasets, finding logs, loading demonstrations."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplog.channels import REFERENCE_CHANNELS
+from teleoplog.data.demonstration import Demonstration
+from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
+from teleoplog.errors import LogFormatError, TeleoplogError
+from teleoplog.log import LogReader, LogWriter
+from teleoplog.log.topics import OPERATOR_REFERENCE
+from teleoplog.provenance import PROVENANCE, provenance
+
+DEMONSTRATION = "demonstration"
+"""Metadata record naming a log's dataset, task, split and repetition."""
+
+
+def demonstration_writer(path: Path, info: Mapping[str, Any],
+                         made_by: Mapping[str, Any]) -> LogWriter:
+    """A LogWriter for one demonstration: its ``demonstration`` and ``provenance`` records.
+
+    ``info`` names the demonstration (dataset, task, split, repetition, rate_hz and
+    whatever its source adds); ``made_by`` is a :func:`teleoplog.provenance.provenance`
+    record. Use as a context manager: the log appears at ``path`` only when complete.
+    """
+    return LogWriter(path, metadata={DEMONSTRATION: info, PROVENANCE: made_by})
+
+
+def write_reference_demonstration(
+    path: Path,
+    stamps_ns: np.ndarray,
+    values: np.ndarray,
+    channels: Sequence[str],
+    info: Mapping[str, Any],
+    made_by: Mapping[str, Any],
+) -> Path:
+    """Write a demonstration as the ``/operator/reference`` stream on named channels."""
+    if len(stamps_ns) != len(values):
+        raise ValueError(f"{len(stamps_ns)} stamps for {len(values)} rows of values")
+    with demonstration_writer(path, info, made_by) as writer:
+        for stamp, row in zip(np.asarray(stamps_ns).tolist(), values, strict=True):
+            writer.write_reference(OPERATOR_REFERENCE, stamp, channels, row)
+    return path
+
+
+def write_demonstration(path: Path, demo: SynthDemo, seed: int) -> Path:
+    """Write one generated demonstration as an MCAP log."""
+    spec = demo.spec
+    info = {
+        "dataset": spec.dataset, "task": spec.task, "split": spec.split,
+        "repetition": str(spec.repetition), "obstacle": spec.obstacle,
+        "goal_offset": list(spec.goal_offset), "seed": str(seed),
+        "rate_hz": "100", "onset_s": f"{demo.onset_s:.4f}",
+        "motion_duration_s": f"{demo.motion_duration_s:.4f}",
+    }
+    config = {"dataset": spec.dataset, "task": spec.task, "split": spec.split,
+              "repetition": spec.repetition}
+    return write_reference_demonstration(path, demo.stamps_ns, demo.values, REFERENCE_CHANNELS,
+                                         info, provenance("record synth", config, seed=seed))
+
+
+def write_dataset(dataset: str, out_dir: Path, seed: int = 0) -> list[Path]:
+    """Generate a whole dataset into ``out_dir/<split>/<task>/<n>.mcap``."""
+    written = []
+    for spec in dataset_specs(dataset):
+        demo = synthesize(spec, seed)
+        written.append(write_demonstration(out_dir / spec.relative_path, demo, seed))
+    return written
+
+
+def find_logs(paths: Iterable[Path | str]) -> list[Path]:
+    """MCAP files named directly or found (recursively, sorted) in the folders given."""
+    found: list[Path] = []
+    for raw in paths:
+        path = Path(raw)
+        if path.is_dir():
+            logs = sorted(p for p in path.rglob("*.mcap") if p.is_file())
+            if not logs:
+                raise TeleoplogError(f"no .mcap logs in folder {path}")
+            found.extend(logs)
+        elif path.exists():
+            found.append(path)
+        else:
+            raise TeleoplogError(f"no such file or folder: {path}")
+    return found
+
+
+def load_demonstration(path: Path, topic: str = OPERATOR_REFERENCE,
+                       task: str | None = None) -> Demonstration:
+    """Read one demonstration log (task from its metadata unless given)."""
+    reader = LogReader(path)
+    columns = reader.columns(topic)
+    info = reader.metadata().get(DEMONSTRATION, {})
+    label = task or info.get("task")
+    if not label:
+        raise LogFormatError(f"{path}: no task in its metadata; give the task name")
+    if len(columns.stamps_ns) < 2:
+        raise LogFormatError(f"{path}: topic {topic} has fewer than 2 samples")
+    return Demonstration(columns.stamps_ns, columns.values, columns.names, label,
+                         str(path), dict(info))
+
+
+def load_demonstrations(paths: Sequence[Path | str], topic: str = OPERATOR_REFERENCE,
+                        task: str | None = None) -> list[Demonstration]:
+    """Every demonstration in the files and folders given."""
+    return [load_demonstration(p, topic, task) for p in find_logs(paths)]
