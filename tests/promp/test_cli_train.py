@@ -1,8 +1,10 @@
 import importlib.util
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
+from teleoplog.promp import ProMPModel
 from teleoplog_cli.main import cli
 
 
@@ -26,3 +28,25 @@ def test_train_without_the_log_layer_fails_with_one_line(tmp_path):
     assert result.exit_code == 2
     assert "log layer" in result.output
     assert not (tmp_path / "m.npz").exists()
+
+
+SAMPLE_TRAIN = Path(__file__).resolve().parents[2] / "sample_logs" / "obstacles" / "train"
+
+
+@pytest.mark.skipif(importlib.util.find_spec("teleoplog.data") is None
+                    or not SAMPLE_TRAIN.is_dir(), reason="needs the log layer and sample logs")
+def test_train_writes_a_model_from_a_folder_of_logs(tmp_path):
+    out = tmp_path / "model.npz"
+    result = CliRunner().invoke(cli, ["train", str(SAMPLE_TRAIN), "--out", str(out),
+                                      "--basis", "15"])
+    assert result.exit_code == 0, result.output
+    model = ProMPModel.load(out)
+    assert model.basis.n_basis == 15
+    assert len(model.training_files) == len(list(SAMPLE_TRAIN.rglob("*.mcap")))
+    assert "wrote" in result.output
+
+
+def test_train_on_an_empty_folder_is_a_one_line_error(tmp_path):
+    result = CliRunner().invoke(cli, ["train", str(tmp_path), "--out", str(tmp_path / "m")])
+    assert result.exit_code == 2
+    assert "no .mcap log" in result.output
