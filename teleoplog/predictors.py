@@ -219,7 +219,7 @@ class DelayedPredictor:
         latest = self.filter.latest
         c = len(self.channels)
         if latest is None:
-            return _empty_output("idle", c, tau_b_ns)
+            return empty_output("idle", c, tau_b_ns)
         reference = latest.values.copy()
         return PredictorOutput(
             reference=reference, delayed=latest.values.copy(), predicted=None,
@@ -272,7 +272,7 @@ class ConstantVelocityPredictor:
         latest = self.filter.latest
         c = len(self.channels)
         if latest is None:
-            return _empty_output("idle", c, tau_b_ns)
+            return empty_output("idle", c, tau_b_ns)
         velocity = self._velocity()
         horizon_ticks = self.config.horizon_ticks
         if velocity is None:
@@ -292,7 +292,8 @@ class ConstantVelocityPredictor:
             tau_b_ns=tau_b_ns)
 
 
-def _empty_output(mode: str, n_channels: int, tau_b_ns: int) -> PredictorOutput:
+def empty_output(mode: str, n_channels: int, tau_b_ns: int) -> PredictorOutput:
+    """The output before the first observation: no reference yet."""
     return PredictorOutput(reference=None, delayed=None, predicted=None, horizon=None,
                            mode=mode, task=None, task_distances={}, alpha=None,
                            beta=np.zeros(n_channels), tau_f_ns=None, tau_b_ns=tau_b_ns)

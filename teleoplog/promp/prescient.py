@@ -35,10 +35,11 @@ from teleoplog.channels import HAND_CHANNELS
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import (
     Observation,
+    ObservationCounters,
     ObservationFilter,
     PredictorConfig,
     PredictorOutput,
-    _empty_output,
+    empty_output,
 )
 from teleoplog.promp.anticipation import anticipation_phases, phase_of
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
@@ -135,7 +136,7 @@ class PrescientPredictor:
         self._last_beta = np.zeros(len(self.channels))
 
     @property
-    def counters(self):
+    def counters(self) -> ObservationCounters:
         """Skipped (non-finite), duplicate and out-of-order observation counts."""
         return self.filter.counters
 
@@ -155,7 +156,7 @@ class PrescientPredictor:
             if accepted is not None:
                 self._observe(int(observation.send_ns), accepted[0], accepted[1])
         if self.filter.latest is None:
-            return _empty_output("idle", len(self.channels), tau_b_ns)
+            return empty_output("idle", len(self.channels), tau_b_ns)
         self._update_mode(now_ns, tau_b_ns)
         return self._output(now_ns, tau_b_ns)
 
