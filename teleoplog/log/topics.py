@@ -43,3 +43,8 @@ TF_STATIC = "/tf_static"
 
 CAMERA_PREFIX = "/robot/camera"
 """CompressedImage topics ``/robot/camera/<name>/compressed`` (simulated robot side)."""
+
+OPERATOR_CAMERA_PREFIX = "/operator/camera"
+"""CompressedImage topics ``/operator/camera/<name>/compressed``: the robot's video as the
+operator sees it, after the backward delay and the jitter buffer (S7); stamp = display
+time."""

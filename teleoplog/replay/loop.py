@@ -55,6 +55,8 @@ class TickRecord:
     relaxed: list[tuple[str, ...]]
     fallen: np.ndarray
     contact_forces: np.ndarray
+    images: list[tuple[int, int, str, bytes, str]] = field(default_factory=list)
+    """Camera frames: (tick index, tick time, camera, encoded bytes, format)."""
 
 
 @dataclass
@@ -183,7 +185,7 @@ def _allocate(n: int, c: int) -> dict:
             "achieved": nan.copy(), "beta": np.zeros((n, c)), "alpha": np.full(n, np.nan),
             "tau_f": np.full(n, -1, dtype=np.int64), "modes": [], "tasks": [],
             "distances": [], "joints": [], "joint_names": (), "frames": [], "relaxed": [],
-            "fallen": np.zeros(n, dtype=bool), "forces": np.zeros((n, 2))}
+            "fallen": np.zeros(n, dtype=bool), "forces": np.zeros((n, 2)), "images": []}
 
 
 def _store(record: dict, i: int, output: PredictorOutput, reference: np.ndarray,
@@ -209,6 +211,8 @@ def _store(record: dict, i: int, output: PredictorOutput, reference: np.ndarray,
     record["relaxed"].append(state.relaxed)
     record["fallen"][i] = state.fallen
     record["forces"][i] = state.contact_forces
+    record["images"].extend((i, camera, data, image_format)
+                            for camera, data, image_format in state.images)
 
 
 def _finish(record: dict, ticks: np.ndarray, tau_b: np.ndarray) -> TickRecord:
@@ -225,4 +229,5 @@ def _finish(record: dict, ticks: np.ndarray, tau_b: np.ndarray) -> TickRecord:
         modes=record["modes"], tasks=record["tasks"], task_distances=record["distances"],
         joint_names=record["joint_names"], joint_positions=joints, frames=frames,
         relaxed=record["relaxed"], fallen=record["fallen"], contact_forces=record["forces"],
+        images=[(i, int(ticks[i]), camera, data, fmt) for i, camera, data, fmt in record["images"]],
     )

@@ -68,4 +68,23 @@ def write_replay(result: ReplayResult, path: Path, provenance: dict[str, Any],
                 writer.write(tp.TF, t.TF_MESSAGE, m.tf_message(transforms), now)
         for stamp, row in zip(result.feedback_ns.tolist(), result.feedback, strict=True):
             writer.write_reference(tp.OPERATOR_FEEDBACK, stamp, channels, row)
+        _write_camera_frames(writer, result)
     return path
+
+
+def _write_camera_frames(writer: LogWriter, result: ReplayResult) -> None:
+    """Robot-side frames at capture time, and the operator's view of them at play time.
+
+    The video goes through the same backward channel and jitter buffer as the feedback
+    (S7): a frame is shown when its tick's packet is played, and not at all if dropped.
+    """
+    played = dict(zip(result.playout.index.tolist(), result.playout.play_ns.tolist(),
+                      strict=True))
+    for index, stamp, camera, data, image_format in result.ticks.images:
+        message = m.compressed_image(stamp, data, image_format, camera)
+        writer.write(f"{tp.CAMERA_PREFIX}/{camera}/compressed", t.COMPRESSED_IMAGE, message,
+                     stamp)
+        if index in played:
+            shown = m.compressed_image(played[index], data, image_format, camera)
+            writer.write(f"{tp.OPERATOR_CAMERA_PREFIX}/{camera}/compressed",
+                         t.COMPRESSED_IMAGE, shown, played[index])

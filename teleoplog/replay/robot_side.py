@@ -28,6 +28,8 @@ class RobotTick:
     relaxed: tuple[str, ...] = ()
     fallen: bool = False
     contact_forces: tuple[float, float] = (0.0, 0.0)
+    images: list[tuple[str, bytes, str]] = field(default_factory=list)
+    """Camera frames taken this tick: (camera, encoded bytes, "jpeg" or "png")."""
 
 
 class ReferenceRobot:
@@ -82,33 +84,66 @@ class KinematicRobot:
 
 
 class SimulatedRobot(KinematicRobot):
-    """The IK's joint commands executed with physics by the MuJoCo iCub."""
+    """The IK's joint commands executed with physics by the MuJoCo iCub.
+
+    The achieved reference is the forward kinematics of the measured joints at the
+    simulated base pose, so a robot that sways or falls shows it in the feedback.
+    """
 
     def __init__(self, channels: Sequence[str], model_name: str) -> None:
         super().__init__(channels, model_name)
         from teleoplog.sim.simulator import RobotSimulator
 
         self.sim = RobotSimulator()
+        rate = self.sim.config.cameras.rate_hz
+        self._camera_every = max(1, int(round(100.0 / rate)))
+        self._ticks = 0
 
     def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
         tick = super().reset(initial_reference)
         self.sim.reset(dict(zip(tick.joint_names, tick.joint_positions.tolist(), strict=True)))
+        self._ticks = 0
         return self._measured(tick)
 
+    def _camera_images(self) -> list[tuple[str, bytes, str]]:
+        from teleoplog.sim.encoding import encode_frame
+
+        if not self.sim.cameras_available:
+            return []
+        image_format = self.sim.config.cameras.image_format
+        return [(name, *encode_frame(frame, image_format))
+                for name, frame in sorted(self.sim.render_cameras().items())]
+
     def _measured(self, tick: RobotTick) -> RobotTick:
+        from teleoplog.channels import REFERENCE_CHANNELS
         from teleoplog.control.ik import achieved_reference
 
         state = self.sim.last_state
-        q = self.robot.configuration(dict(zip(state.joint_names, state.q.tolist(), strict=True)))
+        q = self.robot.configuration(dict(zip(state.joint_names, state.q.tolist(), strict=True)),
+                                     on_ground=False)
+        q[:3] = state.base_position
+        q[3:7] = state.base_quaternion_xyzw
         achieved = achieved_reference(self.robot, q)
-        tick.achieved = achieved[[self._channel_index[c] for c in self.channels]]
+        index = [REFERENCE_CHANNELS.index(c) for c in self.channels]
+        tick.achieved = achieved[index]
+        tick.joint_names = tuple(state.joint_names)
+        tick.joint_positions = np.array(state.q)
         tick.fallen = bool(state.fallen)
+        tick.contact_forces = state.foot_normal_forces
+        if state.frame_poses is not None:
+            tick.frames = {name: (pose[:3].copy(), pose[3:].copy())
+                           for name, pose in zip(state.frame_names, state.frame_poses,
+                                                 strict=True) if name in FRAME_NAMES}
         return tick
 
     def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
         tick = super().step(reference, dt)
         self.sim.step(tick.joint_positions, tick.joint_names, dt)
-        return self._measured(tick)
+        tick = self._measured(tick)
+        if self._ticks % self._camera_every == 0:
+            tick.images = self._camera_images()
+        self._ticks += 1
+        return tick
 
 
 def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from teleoplog_cli.commands.sim import simulate
 
 from teleoplog.errors import TeleoplogError
 from teleoplog.log import LogReader, LogWriter
@@ -14,6 +13,7 @@ from teleoplog.sim.cameras import rendering_unavailable_reason
 from teleoplog.sim.encoding import decode_frame
 from teleoplog.sim.motions import minimum_jerk_waypoints
 from teleoplog.sim.robot_log import camera_topic, simulate_log
+from teleoplog_cli.commands.sim import simulate
 
 PER_TICK_TOPICS = {
     "/robot/joint_states": "sensor_msgs/msg/JointState",
