@@ -1,0 +1,155 @@
+"""The robot side of a replay: what executes the controller's references each tick.
+
+- :class:`ReferenceRobot` (``--no-ik``): the robot achieves the reference exactly.
+- :class:`KinematicRobot`: the whole-body IK (S1) on the iCub model; the robot is at the
+  IK's command (perfect joint tracking).
+- :class:`SimulatedRobot`: the IK's joint commands executed by the MuJoCo iCub.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+FRAME_NAMES = ("root_link", "r_hand", "l_hand", "head", "l_sole", "r_sole")
+
+
+@dataclass
+class RobotTick:
+    """What the robot did at one tick."""
+
+    achieved: np.ndarray
+    """float64[C] the reference channels as achieved (what the operator will see)."""
+    joint_names: tuple[str, ...] = ()
+    joint_positions: np.ndarray | None = None
+    frames: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    relaxed: tuple[str, ...] = ()
+    fallen: bool = False
+    contact_forces: tuple[float, float] = (0.0, 0.0)
+    images: list[tuple[str, bytes, str]] = field(default_factory=list)
+    """Camera frames taken this tick: (camera, encoded bytes, "jpeg" or "png")."""
+
+
+class ReferenceRobot:
+    """No IK: the achieved state is the reference itself."""
+
+    def __init__(self, channels: Sequence[str]) -> None:
+        self.channels = tuple(channels)
+
+    def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
+        return RobotTick(np.array(initial_reference, dtype=np.float64))
+
+    def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
+        return RobotTick(np.array(reference, dtype=np.float64))
+
+
+class KinematicRobot:
+    """The whole-body IK of S1; the robot follows its joint commands exactly."""
+
+    SETTLE_TICKS = 300
+    """IK iterations that bring the home posture onto the first reference before the replay
+    (the operator starts teleoperating with the robot in the matching posture)."""
+
+    def __init__(self, channels: Sequence[str], model_name: str) -> None:
+        from teleoplog.control.ik import WholeBodyIK
+        from teleoplog.control.robot import RobotModel
+
+        self.channels = tuple(channels)
+        self.robot = RobotModel(model_name)
+        self.ik = WholeBodyIK(self.robot)
+
+    def _tick(self, result) -> RobotTick:
+        return RobotTick(
+            achieved=result.achieved_on(self.channels),
+            joint_names=tuple(result.joint_names),
+            joint_positions=np.array(result.joint_positions),
+            frames={k: v for k, v in result.frames.items() if k in FRAME_NAMES},
+            relaxed=tuple(result.relaxed),
+        )
+
+    def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
+        self.ik.reset()
+        result = None
+        for _ in range(self.SETTLE_TICKS):
+            result = self.ik.step(initial_reference, self.channels,
+                                  np.zeros_like(initial_reference))
+        self._settled_q = np.array(self.ik.q)
+        self.ik.reset(self._settled_q)
+        return self._tick(result)
+
+    def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
+        return self._tick(self.ik.step(reference, self.channels, dt=dt))
+
+
+class SimulatedRobot(KinematicRobot):
+    """The IK's joint commands executed with physics by the MuJoCo iCub.
+
+    The achieved reference is the forward kinematics of the measured joints at the
+    simulated base pose, so a robot that sways or falls shows it in the feedback.
+    """
+
+    def __init__(self, channels: Sequence[str], model_name: str) -> None:
+        super().__init__(channels, model_name)
+        from teleoplog.sim.simulator import RobotSimulator
+
+        self.sim = RobotSimulator()
+        rate = self.sim.config.cameras.rate_hz
+        self._camera_every = max(1, int(round(100.0 / rate)))
+        self._ticks = 0
+
+    def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
+        tick = super().reset(initial_reference)
+        self.sim.reset(dict(zip(tick.joint_names, tick.joint_positions.tolist(), strict=True)))
+        self._ticks = 0
+        return self._measured(tick)
+
+    def _camera_images(self) -> list[tuple[str, bytes, str]]:
+        from teleoplog.sim.encoding import encode_frame
+
+        if not self.sim.cameras_available:
+            return []
+        image_format = self.sim.config.cameras.image_format
+        return [(name, *encode_frame(frame, image_format))
+                for name, frame in sorted(self.sim.render_cameras().items())]
+
+    def _measured(self, tick: RobotTick) -> RobotTick:
+        from teleoplog.channels import REFERENCE_CHANNELS
+        from teleoplog.control.ik import achieved_reference
+
+        state = self.sim.last_state
+        q = self.robot.configuration(dict(zip(state.joint_names, state.q.tolist(), strict=True)),
+                                     on_ground=False)
+        q[:3] = state.base_position
+        q[3:7] = state.base_quaternion_xyzw
+        achieved = achieved_reference(self.robot, q)
+        index = [REFERENCE_CHANNELS.index(c) for c in self.channels]
+        tick.achieved = achieved[index]
+        tick.joint_names = tuple(state.joint_names)
+        tick.joint_positions = np.array(state.q)
+        tick.fallen = bool(state.fallen)
+        tick.contact_forces = state.foot_normal_forces
+        if state.frame_poses is not None:
+            tick.frames = {name: (pose[:3].copy(), pose[3:].copy())
+                           for name, pose in zip(state.frame_names, state.frame_poses,
+                                                 strict=True) if name in FRAME_NAMES}
+        return tick
+
+    def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
+        tick = super().step(reference, dt)
+        self.sim.step(tick.joint_positions, tick.joint_names, dt)
+        tick = self._measured(tick)
+        if self._ticks % self._camera_every == 0:
+            tick.images = self._camera_images()
+        self._ticks += 1
+        return tick
+
+
+def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str):
+    """The robot side named by a replay configuration."""
+    if not ik:
+        return ReferenceRobot(channels)
+    if kind == "simulated":
+        return SimulatedRobot(channels, model_name)
+    return KinematicRobot(channels, model_name)
