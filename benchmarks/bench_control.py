@@ -6,7 +6,8 @@ tasks on the same iCub model with proxsuite (through qpsolvers): hands and waist
 as frame tasks, com_y and com_x (a heavy cost: pink's equality constraints are whole
 tasks), the posture references as one posture task, both soles as hard equality
 constraints, and the velocity and configuration limits. pink has no support polygon
-limit; ours is included in our timing. Run: ``python benchmarks/bench_control.py``.
+limit; ours is included in our timing. Times are thread CPU times on one core (the
+process is pinned), medians over the ticks. Run: ``python benchmarks/bench_control.py``.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ from teleoplog.control import IKConfig, RobotModel, WholeBodyIK  # noqa: E402
 from teleoplog.home import home_vector  # noqa: E402
 
 DT = 0.01
+_clock = time.thread_time
+"""Thread CPU time: what a tick costs, not what other processes on the machine take."""
 MOTION = {
     "com_x": 0.02, "torso_pitch": 0.3, "waist_z": -0.05, "r_hand_x": 0.15, "l_hand_y": 0.1,
     "neck_yaw": 0.5, "torso_yaw": 0.3, "r_elbow": 0.3,
@@ -52,9 +55,9 @@ def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
     solve = ik._qp.solve
 
     def timed_solve(*args):
-        start = time.perf_counter()
+        start = _clock()
         solution = solve(*args)
-        qp_times.append(time.perf_counter() - start)
+        qp_times.append(_clock() - start)
         return solution
 
     ik._qp.solve = timed_solve
@@ -63,15 +66,15 @@ def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
     qp_times.clear()
     step_times = []
     for row in reference:
-        start = time.perf_counter()
+        start = _clock()
         ik.step(row)
-        step_times.append(time.perf_counter() - start)
+        step_times.append(_clock() - start)
     q = ik.q
     kinematics = []
     for _ in range(min(len(reference), 2000)):
-        start = time.perf_counter()
+        start = _clock()
         ik._update_kinematics(q)
-        kinematics.append(time.perf_counter() - start)
+        kinematics.append(_clock() - start)
     return {
         "step": _median_us(step_times),
         "step_p90": float(np.percentile(step_times, 90) * 1e6),
@@ -116,7 +119,7 @@ def time_pink(robot: RobotModel, reference: np.ndarray) -> float | None:
     logging.getLogger().setLevel(logging.ERROR)  # pink warns at every limit it touches
     times = []
     for k, row in enumerate(reference):
-        start = time.perf_counter()
+        start = _clock()
         for task, target, prefix in ((hands[0], targets[0], "r_hand"),
                                      (hands[1], targets[1], "l_hand")):
             target.translation = np.array([row[index[f"{prefix}_{a}"]] for a in "xyz"])
@@ -135,7 +138,7 @@ def time_pink(robot: RobotModel, reference: np.ndarray) -> float | None:
         q = configuration.integrate(velocity_command, DT)
         configuration.update(q)
         if k >= 50:
-            times.append(time.perf_counter() - start)
+            times.append(_clock() - start)
     return _median_us(times)
 
 

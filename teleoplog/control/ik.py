@@ -155,7 +155,10 @@ class WholeBodyIK:
         )
         self._fids = [robot.frame_id(f) for f in self._frame_names]
         self._posture_q = self.layout.posture_q
-        self._channel_maps: dict[tuple[str, ...], np.ndarray] = {}
+        self._channel_maps: dict[tuple[str, ...], np.ndarray | None] = {}
+        self._last_channels: Sequence[str] | None = None
+        self._last_index: np.ndarray | None = None
+        self._last_width = 0
         nv = model.nv
         self._nv = nv
         to_model = np.array([robot.joint_names.index(j) for j in robot.model_order])
@@ -244,13 +247,7 @@ class WholeBodyIK:
     def _canonical(self, values: np.ndarray, channels: Sequence[str], what: str) -> np.ndarray:
         """The values on REFERENCE_CHANNELS (a copy), checked for shape and finiteness."""
         values = np.asarray(values, dtype=np.float64)
-        if channels is REFERENCE_CHANNELS:
-            if values.shape != (len(REFERENCE_CHANNELS),):
-                raise ConfigError(
-                    f"IK {what} has shape {values.shape}, expected ({len(REFERENCE_CHANNELS)},)"
-                )
-            canonical = values.copy()
-        else:
+        if channels is not self._last_channels or not isinstance(channels, tuple):
             key = tuple(channels)
             index = self._channel_maps.get(key)
             if index is None:
@@ -259,12 +256,17 @@ class WholeBodyIK:
                 if missing:
                     raise ConfigError(f"IK {what} lacks channels: {', '.join(missing)}")
                 index = np.array([position[c] for c in REFERENCE_CHANNELS], dtype=np.intp)
+                if key == REFERENCE_CHANNELS:
+                    index = None  # already in order: no gather
                 self._channel_maps[key] = index
-            if values.shape != (len(key),):
-                raise ConfigError(
-                    f"IK {what} has shape {values.shape}, expected ({len(key)},) for its channels"
-                )
-            canonical = values[index]
+            self._last_channels, self._last_index, self._last_width = channels, index, len(key)
+        if values.shape != (self._last_width,):
+            raise ConfigError(
+                f"IK {what} has shape {values.shape}, expected ({self._last_width},) "
+                "for its channels"
+            )
+        index = self._last_index
+        canonical = values.copy() if index is None else values[index]
         if not math.isfinite(canonical.sum()):
             pairs = zip(REFERENCE_CHANNELS, canonical.tolist(), strict=True)
             bad = [c for c, v in pairs if not math.isfinite(v)]
