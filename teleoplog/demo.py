@@ -17,6 +17,9 @@ from teleoplog.replay.api import replay_job
 from teleoplog.replay.config import ReplayConfig
 
 DEMO_DATASET = "multiple-tasks"
+DEMO_ONSET_SPEED = 0.02
+"""m/s: the sample logs' resting hands stay below 1.2 cm/s, so motions are detected from
+2 cm/s on (the library's default, 5 cm/s, suits noisier recordings)."""
 
 
 def sample_logs_dir() -> Path:
@@ -48,11 +51,14 @@ class DemoResult:
 
 def train_demo_model(logs: Path, out: Path) -> Path:
     """Train the ProMP model on the training split."""
+    from teleoplog.promp.segmentation import SegmentationConfig
     from teleoplog.promp.training import TrainConfig, train_model
 
+    out.mkdir(parents=True, exist_ok=True)
     model_path = out / "model.npz"
     demos = load_demonstrations([logs / "train"])
-    train_model(demos, TrainConfig()).save(model_path)
+    config = TrainConfig(segmentation=SegmentationConfig(speed_threshold=DEMO_ONSET_SPEED))
+    train_model(demos, config).save(model_path)
     return model_path
 
 

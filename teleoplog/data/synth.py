@@ -25,9 +25,9 @@ from teleoplog.timebase import NS_PER_S
 DATASETS = ("multiple-tasks", "obstacles", "goals")
 SPEED_SPREAD = 0.15
 """Durations vary uniformly within +-15 % of the task's mean (Appendix II)."""
-CARTESIAN_NOISE_M = 0.0005
-POSTURE_NOISE_RAD = 0.002
-NOISE_CORRELATION = 0.9
+CARTESIAN_NOISE_M = 0.00025
+POSTURE_NOISE_RAD = 0.001
+NOISE_CORRELATION = 0.95
 """Sensor noise is low-passed (AR(1) per sample): motion capture is filtered and a hand
 trembles slowly, so the noise barely moves the velocity used for onset detection."""
 QUANTUM = 2.0**-12
