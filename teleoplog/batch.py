@@ -118,7 +118,7 @@ def _run_on_dask(function, jobs: list[Job], todo: list[int], scheduler: Any,
                           "pip install 'teleoplog[cluster]'") from None
     own_client = isinstance(scheduler, str)
     try:
-        client = Client(scheduler, timeout=10) if own_client else scheduler
+        client = Client(scheduler, timeout=5) if own_client else scheduler
     except (OSError, TimeoutError) as error:
         raise ConfigError(f"cannot reach the Dask scheduler {scheduler}: {error}") from None
     try:
