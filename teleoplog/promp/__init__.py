@@ -1,6 +1,6 @@
 """Probabilistic movement primitives for prescient teleoperation (Appendix IV, S11-S26).
 
-One concept per module: :mod:`~teleoplog.promp.demonstration` (the training input),
+One concept per module: :mod:`~teleoplog.data.demonstration` (the training input),
 :mod:`~teleoplog.promp.basis` (S13), :mod:`~teleoplog.promp.segmentation` (motion onset),
 :mod:`~teleoplog.promp.learning` (S15, S16), :mod:`~teleoplog.promp.task_model` and
 :mod:`~teleoplog.promp.model` (the learned model and its file format),
@@ -10,9 +10,9 @@ One concept per module: :mod:`~teleoplog.promp.demonstration` (the training inpu
 (S23-S26) and :mod:`~teleoplog.promp.prescient` (the predictor that ties them together).
 """
 
+from teleoplog.data.demonstration import Demonstration
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
-from teleoplog.promp.demonstration import Demonstration
 from teleoplog.promp.model import FORMAT_VERSION, ProMPModel
 from teleoplog.promp.segmentation import SegmentationConfig, detect_motion
 from teleoplog.promp.task_model import TaskModel

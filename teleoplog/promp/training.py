@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from teleoplog.data.demonstration import Demonstration
 from teleoplog.errors import ConfigError
 from teleoplog.promp.basis import DEFAULT_N_BASIS, RBFBasis
-from teleoplog.promp.demonstration import Demonstration
 from teleoplog.promp.learning import (
     DEFAULT_RIDGE,
     per_channel_statistics,

@@ -1,7 +1,5 @@
-import importlib.util
 from pathlib import Path
 
-import pytest
 from click.testing import CliRunner
 
 from teleoplog.promp import ProMPModel
@@ -19,22 +17,10 @@ def test_train_without_logs_is_a_usage_error(tmp_path):
     assert result.exit_code == 2
 
 
-@pytest.mark.skipif(importlib.util.find_spec("teleoplog.data") is not None,
-                    reason="the log layer is present")
-def test_train_without_the_log_layer_fails_with_one_line(tmp_path):
-    log = tmp_path / "demo.mcap"
-    log.write_bytes(b"")
-    result = CliRunner().invoke(cli, ["train", str(log), "--out", str(tmp_path / "m.npz")])
-    assert result.exit_code == 2
-    assert "log layer" in result.output
-    assert not (tmp_path / "m.npz").exists()
-
-
 SAMPLE_TRAIN = Path(__file__).resolve().parents[2] / "sample_logs" / "obstacles" / "train"
 
 
-@pytest.mark.skipif(importlib.util.find_spec("teleoplog.data") is None
-                    or not SAMPLE_TRAIN.is_dir(), reason="needs the log layer and sample logs")
+
 def test_train_writes_a_model_from_a_folder_of_logs(tmp_path):
     out = tmp_path / "model.npz"
     result = CliRunner().invoke(cli, ["train", str(SAMPLE_TRAIN), "--out", str(out),

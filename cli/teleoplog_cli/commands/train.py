@@ -2,41 +2,15 @@
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 import click
 
-from teleoplog.errors import ConfigError
-
-
-def expand_log_paths(paths: tuple[Path, ...]) -> list[Path]:
-    """Files as given; directories replaced by the .mcap files under them (sorted)."""
-    found: list[Path] = []
-    for path in paths:
-        if path.is_dir():
-            logs = sorted(path.rglob("*.mcap"))
-            if not logs:
-                raise ConfigError(f"no .mcap log under {path}")
-            found.extend(logs)
-        else:
-            found.append(path)
-    return found
-
-
-def _log_layer_loader():
-    """The log layer's ``load_demonstrations(paths) -> list[Demonstration]``."""
-    for module in ("teleoplog.data.demo_logs", "teleoplog.data.demonstrations"):
-        try:
-            return importlib.import_module(module).load_demonstrations
-        except (ImportError, AttributeError):
-            continue
-    raise ConfigError("this build has no log layer (teleoplog.data) to read demonstration "
-                      "logs")
+from teleoplog.data.demo_logs import load_demonstrations
 
 
 @click.command("train")
-@click.argument("logs", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
+@click.argument("logs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "-o", "out", required=True, type=click.Path(path_type=Path),
               help="The model file to write (.npz).")
 @click.option("--basis", "n_basis", default=25, show_default=True,
@@ -53,12 +27,11 @@ def train(logs: tuple[Path, ...], out: Path, n_basis: int, width: float | None, 
     """Train the ProMP model on demonstration LOGS (MCAP files or directories of them)."""
     from teleoplog.promp import SegmentationConfig, TrainConfig, train_model
 
-    load_demonstrations = _log_layer_loader()
     segmentation = (SegmentationConfig(speed_threshold=onset_speed) if onset_speed is not None
                     else SegmentationConfig())
     config = TrainConfig(n_basis=n_basis, width=width, ridge=ridge,
                          joint_covariance=joint_covariance, segmentation=segmentation)
-    demonstrations = load_demonstrations(expand_log_paths(logs))
+    demonstrations = load_demonstrations(list(logs))
     model = train_model(demonstrations, config)
     model.save(out)
     for task in model.tasks:
