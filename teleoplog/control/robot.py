@@ -18,33 +18,10 @@ import pinocchio as pin
 from teleoplog.control.limits import position_limits, velocity_limits
 from teleoplog.control.support_polygon import SupportPolygon, foot_footprint, polygon_from_points
 from teleoplog.errors import ConfigError, ModelError
+from teleoplog.home import CONTROLLED_JOINTS, HOME_JOINTS
 
 DEFAULT_MODEL = "iCubGazeboV2_7"
 """The icub-models robot used when none is named."""
-
-CONTROLLED_JOINTS: tuple[str, ...] = (
-    "torso_pitch", "torso_roll", "torso_yaw",
-    "neck_pitch", "neck_roll", "neck_yaw",
-    "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
-    "l_wrist_prosup", "l_wrist_pitch", "l_wrist_yaw",
-    "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow",
-    "r_wrist_prosup", "r_wrist_pitch", "r_wrist_yaw",
-    "l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll",
-    "r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll",
-)
-"""The 32 joints the controller drives, in iCub's part order (torso, head, arms, legs)."""
-
-HOME_JOINTS: dict[str, float] = {
-    name: 0.0 for name in CONTROLLED_JOINTS
-} | {
-    f"{side}_{joint}": value
-    for side in ("l", "r")
-    for joint, value in (
-        ("shoulder_pitch", -0.35), ("shoulder_roll", 0.45), ("elbow", 0.9),
-        ("hip_pitch", 0.2), ("knee", -0.4), ("ankle_pitch", -0.2),
-    )
-}
-"""The nominal standing posture (rad); its forward kinematics is teleoplog.home.HOME_REFERENCE."""
 
 BASE_FRAME = "root_link"
 HAND_FRAMES = {"r": "r_hand", "l": "l_hand"}

@@ -8,7 +8,7 @@ falls, tracking error) and what its cameras saw.
 
 from teleoplog.sim.cameras import CamerasUnavailable, rendering_unavailable_reason
 from teleoplog.sim.config import CameraConfig, SimConfig
-from teleoplog.sim.joints import CONTROLLED_JOINTS, HOME_JOINT_POSITIONS
+from teleoplog.sim.joints import CONTROLLED_JOINTS, HOME_JOINTS
 from teleoplog.sim.model import JointServo, ModelConfig, export_mjcf, load_robot_model
 from teleoplog.sim.simulator import RobotSimulator
 from teleoplog.sim.state import RobotState
@@ -17,7 +17,7 @@ from teleoplog.sim.stream import CameraFrame, SimulationResult, simulate_joint_s
 __all__ = [
     "CONTROLLED_JOINTS",
     "CameraFrame",
-    "HOME_JOINT_POSITIONS",
+    "HOME_JOINTS",
     "CameraConfig",
     "CamerasUnavailable",
     "JointServo",

@@ -11,7 +11,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.sim.joints import HOME_JOINT_POSITIONS, positions_vector
+from teleoplog.sim.joints import HOME_JOINTS, positions_vector
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 
@@ -69,6 +69,6 @@ def reaching_motion(duration_s: float = 2.0, hold_s: float = 0.5) -> tuple[np.nd
             f"{side}_shoulder_pitch": -1.1, f"{side}_shoulder_roll": 0.3 * sign,
             f"{side}_shoulder_yaw": 0.2, f"{side}_elbow": 0.5, f"{side}_wrist_prosup": 0.3,
         }
-    home = dict(HOME_JOINT_POSITIONS)
+    home = dict(HOME_JOINTS)
     return minimum_jerk_waypoints([home, reach, home], [duration_s, duration_s], hold_s=hold_s)
 

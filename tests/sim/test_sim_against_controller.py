@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from teleoplog.sim import CONTROLLED_JOINTS, HOME_JOINT_POSITIONS, RobotSimulator
+from teleoplog.sim import CONTROLLED_JOINTS, HOME_JOINTS, RobotSimulator
 
 control = pytest.importorskip("teleoplog.control.robot", reason="teleoplog.control not merged")
 
@@ -21,7 +21,7 @@ def controller_model():
 
 def test_same_joints_and_home_posture():
     assert set(control.CONTROLLED_JOINTS) == set(CONTROLLED_JOINTS)
-    assert control.HOME_JOINTS == HOME_JOINT_POSITIONS
+    assert control.HOME_JOINTS == HOME_JOINTS
 
 
 @pytest.mark.parametrize("posture", [

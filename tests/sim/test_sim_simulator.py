@@ -9,7 +9,7 @@ from teleoplog.errors import ConfigError
 from teleoplog.home import HOME_REFERENCE
 from teleoplog.sim import (
     CONTROLLED_JOINTS,
-    HOME_JOINT_POSITIONS,
+    HOME_JOINTS,
     RobotSimulator,
     SimConfig,
 )
@@ -93,7 +93,7 @@ def test_reaching_motion_keeps_standing_and_tracks_the_joints(reaching_run):
 
 def test_same_commands_give_the_same_states():
     stamps, positions = minimum_jerk_waypoints(
-        [HOME_JOINT_POSITIONS, {"torso_yaw": 0.3, "l_shoulder_pitch": -0.8}], [0.5], hold_s=0.1)
+        [HOME_JOINTS, {"torso_yaw": 0.3, "l_shoulder_pitch": -0.8}], [0.5], hold_s=0.1)
     runs = []
     for _ in range(2):
         sim = RobotSimulator(SimConfig())
@@ -111,7 +111,7 @@ def test_joints_are_matched_by_name_whatever_the_order():
     rng = np.random.default_rng(7)
     order = list(rng.permutation(CONTROLLED_JOINTS))
     stamps, positions = minimum_jerk_waypoints(
-        [HOME_JOINT_POSITIONS, {"r_elbow": 1.4, "neck_yaw": 0.4, "l_hip_roll": 0.1}], [0.3])
+        [HOME_JOINTS, {"r_elbow": 1.4, "neck_yaw": 0.4, "l_hip_roll": 0.1}], [0.3])
     canonical, shuffled = RobotSimulator(), RobotSimulator()
     canonical.reset()
     shuffled.reset()
@@ -144,7 +144,7 @@ def test_commands_beyond_the_joint_limits_are_clamped(simulator):
 def test_a_violent_motion_makes_the_robot_fall_and_it_stays_fallen(simulator):
     lean = {"torso_pitch": 1.2, "l_shoulder_pitch": -1.5, "r_shoulder_pitch": -1.5,
             "l_ankle_pitch": 0.4, "r_ankle_pitch": 0.4}
-    _, positions = minimum_jerk_waypoints([HOME_JOINT_POSITIONS, HOME_JOINT_POSITIONS | lean],
+    _, positions = minimum_jerk_waypoints([HOME_JOINTS, HOME_JOINTS | lean],
                                           [0.5], hold_s=1.5)
     fallen = [simulator.step(p, CONTROLLED_JOINTS).fallen for p in positions]
     assert not fallen[0] and fallen[-1]

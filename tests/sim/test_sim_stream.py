@@ -8,7 +8,7 @@ import pytest
 from teleoplog.errors import ConfigError
 from teleoplog.sim import (
     CONTROLLED_JOINTS,
-    HOME_JOINT_POSITIONS,
+    HOME_JOINTS,
     CameraConfig,
     RobotSimulator,
     SimConfig,
@@ -64,7 +64,7 @@ def test_stream_starts_from_its_first_command_and_joints_it_omits_stay_home():
     assert result.q[0, columns[0]] == pytest.approx(1.3, abs=0.02)
     assert result.q[-1, columns[0]] == pytest.approx(1.0, abs=0.03)
     knee = CONTROLLED_JOINTS.index("l_knee")
-    assert result.command[0, knee] == HOME_JOINT_POSITIONS["l_knee"]
+    assert result.command[0, knee] == HOME_JOINTS["l_knee"]
     assert result.frames == [] and result.cameras_unavailable_reason is None
     from_home = simulate_joint_stream(stamps, names, full[:, columns], NO_CAMERAS,
                                       start_from_first_command=False)
@@ -75,7 +75,7 @@ def test_irregular_stamps_are_followed_on_the_physics_grid():
     rng = np.random.default_rng(11)
     intervals = TICK_NS + rng.integers(-3_000_000, 3_000_000, size=99)
     stamps = np.concatenate([[5_000_000_000], 5_000_000_000 + np.cumsum(intervals)])
-    positions = np.tile(np.array([HOME_JOINT_POSITIONS[n] for n in CONTROLLED_JOINTS]),
+    positions = np.tile(np.array([HOME_JOINTS[n] for n in CONTROLLED_JOINTS]),
                         (100, 1))
     result = simulate_joint_stream(stamps, CONTROLLED_JOINTS, positions, NO_CAMERAS)
     assert np.all(np.diff(result.time_ns) > 0)
@@ -86,7 +86,7 @@ def test_irregular_stamps_are_followed_on_the_physics_grid():
 
 def test_a_simulator_can_be_reused_and_results_are_deterministic():
     stamps, positions = minimum_jerk_waypoints(
-        [HOME_JOINT_POSITIONS, {"l_shoulder_roll": 1.0}], [0.4])
+        [HOME_JOINTS, {"l_shoulder_roll": 1.0}], [0.4])
     sim = RobotSimulator(NO_CAMERAS)
     first = simulate_joint_stream(stamps, CONTROLLED_JOINTS, positions, simulator=sim)
     second = simulate_joint_stream(stamps, CONTROLLED_JOINTS, positions, NO_CAMERAS)
