@@ -10,8 +10,9 @@ import numpy as np
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demonstration import Demonstration
+from teleoplog.data.files import expand_files
 from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
-from teleoplog.errors import LogFormatError, TeleoplogError
+from teleoplog.errors import LogFormatError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log.topics import OPERATOR_REFERENCE
 from teleoplog.provenance import PROVENANCE, provenance
@@ -75,19 +76,7 @@ def write_dataset(dataset: str, out_dir: Path, seed: int = 0) -> list[Path]:
 
 def find_logs(paths: Iterable[Path | str]) -> list[Path]:
     """MCAP files named directly or found (recursively, sorted) in the folders given."""
-    found: list[Path] = []
-    for raw in paths:
-        path = Path(raw)
-        if path.is_dir():
-            logs = sorted(p for p in path.rglob("*.mcap") if p.is_file())
-            if not logs:
-                raise TeleoplogError(f"no .mcap logs in folder {path}")
-            found.extend(logs)
-        elif path.exists():
-            found.append(path)
-        else:
-            raise TeleoplogError(f"no such file or folder: {path}")
-    return found
+    return expand_files(paths, "*.mcap", ".mcap logs", recursive=True)
 
 
 def load_demonstration(path: Path, topic: str = OPERATOR_REFERENCE,

@@ -13,7 +13,7 @@ models with memory (AR(1) jitter, traces) start afresh at every call.
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
+from abc import abstractmethod
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -21,7 +21,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from teleoplog.errors import ConfigError
-from teleoplog.net.spec import Spec, format_seconds, parse_duration_ns, parse_float
+from teleoplog.net.spec import Spec, SpecModel, format_seconds, parse_duration_ns, parse_float
 
 PAPER_JITTER_RATIO = 2.0 / 15.0
 """S6: the paper's jitter, sigma_tau_f = 2/15 tau_f,D."""
@@ -32,7 +32,7 @@ def clip_to_delays(raw_ns: np.ndarray) -> np.ndarray:
     return np.rint(np.maximum(raw_ns, 0.0)).astype(np.int64)
 
 
-class DelayModel(ABC):
+class DelayModel(SpecModel):
     """A distribution (or a trace) of per-packet one-way delays."""
 
     kind: ClassVar[str]
@@ -54,18 +54,6 @@ class DelayModel(ABC):
             return np.zeros(0, dtype=np.int64)
         return clip_to_delays(np.asarray(self._draw_ns(n, rng), dtype=np.float64))
 
-    @abstractmethod
-    def params(self) -> dict[str, Any]:
-        """The parameters, in the units of the spec (seconds for durations)."""
-
-    def to_spec(self) -> str:
-        """The CLI spec that rebuilds this model (see :func:`parse_delay_model`)."""
-        params = ",".join(f"{k}={v}" for k, v in self.params().items())
-        return f"{self.kind}:{params}" if params else self.kind
-
-    def to_dict(self) -> dict[str, Any]:
-        """A plain dict (for provenance metadata) that :func:`parse_delay_model` accepts."""
-        return {"kind": self.kind, **self.params()}
 
 
 def _check_jitter(kind: str, name: str, value_ns: int) -> None:

@@ -7,17 +7,17 @@ drawn from an explicitly passed :class:`numpy.random.Generator`.
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
+from abc import abstractmethod
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.net.spec import Spec, parse_float, parse_probability
+from teleoplog.net.spec import Spec, SpecModel, parse_float, parse_probability
 
 
-class LossModel(ABC):
+class LossModel(SpecModel):
     """Which of ``n`` consecutive packets the network drops."""
 
     kind: ClassVar[str]
@@ -31,18 +31,6 @@ class LossModel(ABC):
     def loss_rate(self) -> float:
         """The long-run fraction of lost packets."""
 
-    @abstractmethod
-    def params(self) -> dict[str, Any]:
-        """The parameters as the spec gives them."""
-
-    def to_spec(self) -> str:
-        """The CLI spec that rebuilds this model (see :func:`parse_loss_model`)."""
-        params = ",".join(f"{k}={v}" for k, v in self.params().items())
-        return f"{self.kind}:{params}" if params else self.kind
-
-    def to_dict(self) -> dict[str, Any]:
-        """A plain dict that :func:`parse_loss_model` accepts."""
-        return {"kind": self.kind, **self.params()}
 
 
 @dataclass(frozen=True)

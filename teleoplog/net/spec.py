@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -155,3 +156,22 @@ def parse_int(value: Any, what: str, *, low: int | None = None) -> int:
 def format_seconds(ns: int) -> str:
     """Nanoseconds as the shortest exact seconds string (for specs that round-trip)."""
     return f"{ns / NS_PER_S:.9f}".rstrip("0").rstrip(".") or "0"
+
+
+class SpecModel(ABC):
+    """A model built from a spec, that can say the spec that rebuilds it."""
+
+    kind: str
+
+    @abstractmethod
+    def params(self) -> dict[str, Any]:
+        """The parameters, in the units of the spec (seconds for durations)."""
+
+    def to_spec(self) -> str:
+        """The CLI spec that rebuilds this model."""
+        params = ",".join(f"{k}={v}" for k, v in self.params().items())
+        return f"{self.kind}:{params}" if params else self.kind
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain dict (for provenance metadata) that the model's parser accepts."""
+        return {"kind": self.kind, **self.params()}

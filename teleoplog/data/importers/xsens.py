@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from teleoplog.data.demo_logs import demonstration_writer
+from teleoplog.data.files import expand_files
 from teleoplog.data.importers.csv_common import read_numeric_csv
 from teleoplog.data.importers.layout import (
     DEFAULT_RATE_HZ,
@@ -99,18 +100,8 @@ def segment_message(stamp_ns: int, positions: np.ndarray, quaternions_wxyz: np.n
 
 def segment_files(sources: Sequence[Path | str]) -> list[Path]:
     """The files given, with each folder replaced by its ``p*.csv`` files (natural order)."""
-    files: list[Path] = []
-    for raw in sources:
-        source = Path(raw)
-        if source.is_dir():
-            found = sorted((p for p in source.glob("p*.csv") if p.is_file()), key=natural_key)
-            if not found:
-                raise ImportFormatError(f"no segment files (pN.csv) in folder {source}")
-            files.extend(found)
-        elif source.exists():
-            files.append(source)
-        else:
-            raise ImportFormatError(f"no such file: {source}")
+    files = expand_files(sources, "p*.csv", "segment files (pN.csv)", ImportFormatError,
+                         sort_key=natural_key)
     if not files:
         raise ImportFormatError("no Xsens files given")
     return files
