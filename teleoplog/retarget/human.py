@@ -6,15 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from teleoplog.data.importers.xsens import XSENS_SEGMENTS
 from teleoplog.errors import ImportFormatError
 
-MVN_SEGMENTS: tuple[str, ...] = (
-    "Pelvis", "L5", "L3", "T12", "T8", "Neck", "Head",
-    "RightShoulder", "RightUpperArm", "RightForeArm", "RightHand",
-    "LeftShoulder", "LeftUpperArm", "LeftForeArm", "LeftHand",
-    "RightUpperLeg", "RightLowerLeg", "RightFoot", "RightToe",
-    "LeftUpperLeg", "LeftLowerLeg", "LeftFoot", "LeftToe",
-)
+MVN_SEGMENTS = XSENS_SEGMENTS
 """The 23 segments of the Xsens MVN biomechanical model, in MVN's standard order."""
 
 

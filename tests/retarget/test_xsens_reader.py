@@ -35,12 +35,12 @@ def test_unit_quaternions_and_rate_option(tmp_path):
 @pytest.mark.parametrize(
     "content, message",
     [
-        ("", "empty file"),
-        ("\n\n", "empty file"),
+        ("", "is empty"),
+        ("\n\n", "is empty"),
         ("1,2,3\n", "row 1 has 3 columns, expected 161"),
-        (",".join(["0"] * 160 + ["abc"]) + "\n", "non-numeric value 'abc'"),
-        (",".join(["0"] * 161) + "\n", "zero quaternion"),
-        (",".join(["nan"] * 161) + "\n", "non-finite"),
+        (",".join(["0"] * 160 + ["abc"]) + "\n", "row 1, column 161: 'abc' is not a number"),
+        (",".join(["0"] * 161) + "\n", "row 1: the Pelvis quaternion is zero"),
+        (",".join(["nan"] * 161) + "\n", "'nan' is not a finite number"),
     ],
 )
 def test_bad_files_raise_one_line_import_errors(tmp_path, content, message):
@@ -54,7 +54,7 @@ def test_bad_files_raise_one_line_import_errors(tmp_path, content, message):
 def test_binary_file_and_bad_rate(tmp_path):
     path = tmp_path / "blob.csv"
     path.write_bytes(b"\xff\xfe\x00\x01")
-    with pytest.raises(ImportFormatError, match="not a text"):
+    with pytest.raises(ImportFormatError, match="blob.csv"):
         read_xsens_segment_csv(path)
     with pytest.raises(ConfigError, match="rate"):
         read_xsens_segment_csv(path, rate_hz=0.0)

@@ -69,6 +69,7 @@ class XsensTake:
 
 def read_xsens_segments(path: Path | str, rate_hz: float = DEFAULT_RATE_HZ) -> XsensTake:
     """Parse one segment-pose CSV (161 columns); ImportFormatError on any other layout."""
+    check_rate(rate_hz)
     path = Path(path)
     try:
         table = read_numeric_csv(path, SEGMENT_COLUMNS)
