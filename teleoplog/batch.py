@@ -48,6 +48,13 @@ def _run_one(function: Callable[[Path, Path, dict[str, Any]], Any], job: Job) ->
                                         f"({Path(where.filename).name}:{where.lineno})")
 
 
+def check_workers(workers: int) -> int:
+    """A number of local worker processes: at least 1."""
+    if not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"--workers must be at least 1 (got {workers})")
+    return workers
+
+
 def plan_jobs(sources: Sequence[Path], roots: Sequence[Path], out_dir: Path,
               options: dict[str, Any], suffix: str = ".mcap") -> list[Job]:
     """One job per source; the target keeps the source's path below its root folder."""
@@ -58,6 +65,8 @@ def plan_jobs(sources: Sequence[Path], roots: Sequence[Path], out_dir: Path,
         target = (out_dir / relative).with_suffix(suffix)
         if not target.resolve().is_relative_to(out_dir.resolve()):
             raise ConfigError(f"output for {source} would leave the output folder")
+        if target.resolve() == source.resolve():
+            raise ConfigError(f"the output for {source} would replace it; give another --out")
         jobs.append(Job(source, target, options))
     targets = [j.target for j in jobs]
     if len(set(targets)) != len(targets):
@@ -78,8 +87,7 @@ def run_jobs(
     ``workers`` > 1 uses a local process pool; ``scheduler`` (an address such as
     ``tcp://host:8786``, or a ``distributed.Client``) runs on a Dask cluster.
     """
-    if workers < 1:
-        raise ConfigError(f"--workers must be at least 1 (got {workers})")
+    check_workers(workers)
     jobs = list(jobs)
     results: dict[int, JobResult] = {}
     todo = []

@@ -4,13 +4,14 @@ compensation at the paper's delays, and summarise as in Table S2."""
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from teleoplog.analysis.tables import table_s2
-from teleoplog.batch import JobResult, plan_jobs, run_jobs
+from teleoplog.batch import JobResult, check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
 from teleoplog.errors import TeleoplogError
 from teleoplog.replay.api import replay_job
@@ -20,6 +21,16 @@ DEMO_DATASET = "multiple-tasks"
 DEMO_ONSET_SPEED = 0.02
 """m/s: the sample logs' resting hands stay below 1.2 cm/s, so motions are detected from
 2 cm/s on (the library's default, 5 cm/s, suits noisier recordings)."""
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    """Write a temporary file beside ``path`` and rename it: never a half-written file."""
+    temporary = path.with_name(path.name + ".partial")
+    with open(temporary, "w") as stream:
+        stream.write(text)
+        stream.flush()
+        os.fsync(stream.fileno())
+    os.replace(temporary, path)
 
 
 def sample_logs_dir() -> Path:
@@ -66,6 +77,8 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
              progress: Callable[[JobResult], None] | None = None,
              on_stage: Callable[[str, int], None] | None = None) -> DemoResult:
     """The whole demo; outputs under ``out`` (model, compensated/ and delayed/ replays)."""
+    check_workers(workers)
+    ReplayConfig(seed=seed, ik=ik)  # impossible options fail before any work is done
     logs = ensure_sample_logs(out)
     if on_stage:
         on_stage("training the ProMPs on the sample training set", 0)
@@ -90,5 +103,5 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
     table = table_s2(compensated, delayed, channels)
     truth = [r.job.source.parent.name for r in results["compensated"]]
     recognised = sum(1 for s, task in zip(compensated, truth, strict=True) if s["task"] == task)
-    (out / "table_s2.json").write_text(json.dumps(table, indent=2))
+    _write_atomically(out / "table_s2.json", json.dumps(table, indent=2))
     return DemoResult(model, table, results, recognised, len(compensated))

@@ -59,6 +59,8 @@ class ToleranceRules:
     @classmethod
     def parse(cls, specs: Sequence[str], rtol: float = 0.0) -> ToleranceRules:
         """From CLI specs: ``1e-6`` (default atol) or ``PATTERN=ATOL[,RTOL]``."""
+        if not (np.isfinite(rtol) and rtol >= 0):
+            raise ConfigError(f"bad relative tolerance {rtol}: it must be finite and >= 0")
         rules = cls(Tolerance(DEFAULT_ATOL, rtol))
         for spec in specs:
             pattern, _, value = spec.rpartition("=")
@@ -208,8 +210,9 @@ def _diff_field(a: LogReader, b: LogReader, topic: str, field_name: str,
         if j >= va.shape[1]:
             break
         x, y = va[:, j], vb[:, j]
-        both_nan = np.isnan(x) & np.isnan(y)
-        delta = np.where(both_nan, 0.0, np.abs(x - y))
+        same = (x == y) | (np.isnan(x) & np.isnan(y))  # equal infinities are the same too
+        with np.errstate(invalid="ignore"):
+            delta = np.where(same, 0.0, np.abs(x - y))
         delta = np.where(np.isnan(delta), np.inf, delta)
         rms = float(np.sqrt(np.mean(delta**2))) if delta.size else 0.0
         worst = float(delta.max()) if delta.size else 0.0

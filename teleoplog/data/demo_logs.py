@@ -14,6 +14,7 @@ from teleoplog.data.files import expand_files
 from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
 from teleoplog.errors import LogFormatError
 from teleoplog.log import LogReader, LogWriter
+from teleoplog.log import types as t
 from teleoplog.log.topics import OPERATOR_REFERENCE
 from teleoplog.provenance import PROVENANCE, provenance
 
@@ -83,6 +84,7 @@ def load_demonstration(path: Path, topic: str = OPERATOR_REFERENCE,
                        task: str | None = None) -> Demonstration:
     """Read one demonstration log (task from its metadata unless given)."""
     reader = LogReader(path)
+    reader.expect_type(topic, t.REFERENCE_VECTOR)
     columns = reader.columns(topic)
     info = reader.metadata().get(DEMONSTRATION, {})
     label = task or info.get("task")

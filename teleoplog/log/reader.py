@@ -2,7 +2,12 @@
 
 The file is read in one sequential pass, which also serves files that were never
 finished (a crash, SIGKILL): everything up to the last whole record is kept and a
-:class:`TruncatedLogWarning` says how much was recovered.
+:class:`TruncatedLogWarning` says how much was recovered. Every chunk is checked against
+its CRC-32 (and its declared size) before any of its records is used: a damaged chunk
+(bytes flipped on disk, a bad copy) is skipped whole, the pass goes on with the next
+record, and a :class:`DamagedLogWarning` says how many chunks and bytes were lost. The
+reader never returns bytes it could not check, and never raises anything but
+:class:`LogFormatError` (or a subclass) on a bad file.
 """
 
 from __future__ import annotations
@@ -11,6 +16,7 @@ import io
 import json
 import struct
 import warnings
+import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +26,6 @@ import lz4.frame
 import numpy as np
 import zstandard
 from mcap.data_stream import ReadDataStream
-from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Metadata, Schema
 
@@ -28,6 +33,10 @@ from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
 from teleoplog.log import types as t
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
+MAX_CHUNK_BYTES = 1 << 30
+"""The largest uncompressed chunk accepted (teleoplog writes 1 MiB chunks): a damaged
+size field must not make the reader allocate gigabytes."""
+_INT64_MAX = (1 << 63) - 1
 _MESSAGE_PREFIX = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
 _CHUNK_PREFIX = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed crc
 _PARSED_RECORDS = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.METADATA: Metadata,
@@ -36,6 +45,14 @@ _PARSED_RECORDS = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.METADA
 
 class TruncatedLogWarning(UserWarning):
     """A log was not finished; what was whole has been read."""
+
+
+class DamagedLogWarning(TruncatedLogWarning):
+    """Some chunks of a log failed their integrity check and were skipped."""
+
+
+class _DamagedChunk(Exception):
+    """A chunk whose bytes cannot be trusted (CRC, size or structure)."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +69,13 @@ class _TopicData:
     typename: str
     log_times: list[int]
     payloads: list[bytes]
+
+
+def _log_time(value: int) -> int:
+    """An MCAP log time (uint64) that fits teleoplog's int64 nanoseconds."""
+    if value > _INT64_MAX:
+        raise ValueError(f"log time {value} out of range")
+    return value
 
 
 class LogReader:
@@ -71,16 +95,21 @@ class LogReader:
         self._by_channel: dict[int, _TopicData] = {}
         self._metadata: dict[str, dict[str, str]] = {}
         self._attachments: list[Attachment] = []
+        self._orphans: dict[int, list[tuple[int, bytes]]] = {}
         self.recovered = False
+        """True when the file was not finished or had damaged chunks: read in part."""
+        self.damaged_chunks = 0
+        self.damaged_bytes = 0
         self.recovery_note: str | None = None
         self._read_all(data)
 
     def _read_all(self, data: bytes) -> None:
-        """One pass over the records; index records are skipped, chunks parsed lazily."""
+        """One pass over the records; index records are skipped, chunks checked and parsed."""
         if len(data) < len(MCAP_MAGIC) or data[: len(MCAP_MAGIC)] != MCAP_MAGIC:
             raise LogFormatError(f"{self.path} is not an MCAP file")
         offset, size = len(MCAP_MAGIC), len(data)
         header_read = False
+        cut: Exception | None = None
         try:
             while True:
                 if offset + 9 > size:
@@ -96,10 +125,14 @@ class LogReader:
                     header_read = True
                     continue
                 if opcode == Opcode.CHUNK:
-                    self._read_chunk(data, start)
+                    try:
+                        self._read_chunk(data, start, offset)
+                    except _DamagedChunk:
+                        self.damaged_chunks += 1
+                        self.damaged_bytes += length
                 elif opcode == Opcode.MESSAGE:
                     channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(data, start)
-                    self._add_message(channel_id, log_time,
+                    self._add_message(channel_id, _log_time(log_time),
                                       data[start + _MESSAGE_PREFIX.size:offset])
                 elif opcode in _PARSED_RECORDS:
                     record = _PARSED_RECORDS[opcode].read(
@@ -108,14 +141,33 @@ class LogReader:
                 if opcode == Opcode.FOOTER:
                     if data[offset:] != MCAP_MAGIC:
                         raise EOFError("the closing magic bytes are missing")
-                    return
-        except (McapError, EOFError, ValueError, KeyError, struct.error,
-                zstandard.ZstdError, RuntimeError) as error:
+                    break
+        except LogFormatError:
+            raise
+        except Exception as error:  # whatever a cut or damaged record makes a parser raise
             if not header_read:
                 raise LogFormatError(
                     f"{self.path} is cut short before the end of its MCAP header: "
                     "nothing to recover") from None
-            self._note_truncation(error, size)
+            cut = error
+        lost = self._adopt_orphans(damaged=cut is not None or self.damaged_chunks > 0)
+        if cut is not None or self.damaged_chunks:
+            self._note_recovery(cut, size, lost)
+
+    def _adopt_orphans(self, damaged: bool) -> int:
+        """Messages met before their channel record (its chunk was damaged) join their topic
+        if the channel turned up later (the summary repeats it); returns how many did not."""
+        lost = 0
+        for channel_id, rows in self._orphans.items():
+            if channel_id not in self._channels:
+                if not damaged:
+                    raise LogFormatError(f"{self.path}: message on unknown channel {channel_id}")
+                lost += len(rows)
+                continue
+            for log_time, payload in rows:
+                self._add_message(channel_id, log_time, payload)
+        self._orphans.clear()
+        return lost
 
     def _keep(self, record: object) -> None:
         if isinstance(record, Schema):
@@ -127,54 +179,94 @@ class LogReader:
         elif isinstance(record, Attachment):
             self._attachments.append(record)
 
-    def _note_truncation(self, error: Exception | None, size: int) -> None:
+    def _note_recovery(self, cut: Exception | None, size: int, lost: int) -> None:
         count = sum(len(d.log_times) for d in self._topics.values())
         self.recovered = True
-        reason = f" ({type(error).__name__})" if error is not None else ""
+        parts = []
+        if cut is not None:
+            parts.append(f"was not finished ({type(cut).__name__})")
+        if self.damaged_chunks:
+            parts.append(f"has {self.damaged_chunks} damaged chunk"
+                         f"{'s' if self.damaged_chunks > 1 else ''} ({self.damaged_bytes} bytes, "
+                         "failed the CRC check, skipped)")
+        dropped = f", {lost} messages of unknown channels dropped" if lost else ""
         self.recovery_note = (
-            f"{self.path.name} was not finished{reason}: recovered {count} messages "
-            f"on {len(self._topics)} topics from {size} bytes"
+            f"{self.path.name} {' and '.join(parts)}: recovered {count} messages "
+            f"on {len(self._topics)} topics from {size} bytes{dropped}"
         )
-        warnings.warn(self.recovery_note, TruncatedLogWarning, stacklevel=3)
+        category = DamagedLogWarning if self.damaged_chunks else TruncatedLogWarning
+        warnings.warn(self.recovery_note, category, stacklevel=3)
 
-    def _read_chunk(self, data: bytes, start: int) -> None:
-        """Parse a chunk's records; messages without building a record object each."""
-        _, _, uncompressed_size, _ = _CHUNK_PREFIX.unpack_from(data, start)
-        at = start + _CHUNK_PREFIX.size
-        (name_length,) = struct.unpack_from("<I", data, at)
-        compression = data[at + 4:at + 4 + name_length].decode()
-        at += 4 + name_length
-        (records_length,) = struct.unpack_from("<Q", data, at)
+    def _read_chunk(self, data: bytes, start: int, end: int) -> None:
+        """Check a chunk (size, CRC-32) and parse its records; all or nothing.
+
+        Raises :class:`_DamagedChunk` when its bytes cannot be trusted, before any of its
+        records is kept. Messages are parsed without building a record object each.
+        """
+        try:
+            _, _, uncompressed_size, crc = _CHUNK_PREFIX.unpack_from(data, start)
+            at = start + _CHUNK_PREFIX.size
+            (name_length,) = struct.unpack_from("<I", data, at)
+            compression = data[at + 4:at + 4 + name_length].decode()
+            at += 4 + name_length
+            (records_length,) = struct.unpack_from("<Q", data, at)
+        except (struct.error, UnicodeDecodeError):
+            raise _DamagedChunk from None
+        if at + 8 + records_length > end or uncompressed_size > MAX_CHUNK_BYTES:
+            raise _DamagedChunk
         compressed = data[at + 8:at + 8 + records_length]
-        if compression == "zstd":
-            body = zstandard.ZstdDecompressor().decompress(
-                compressed, max_output_size=uncompressed_size)
-        elif compression == "lz4":
-            body = lz4.frame.decompress(compressed)
-        elif compression == "":
-            body = compressed
-        else:
-            raise LogFormatError(f"{self.path}: unsupported chunk compression {compression!r}")
-        offset, end_of_chunk = 0, len(body)
-        while offset < end_of_chunk:
-            opcode = body[offset]
-            (length,) = struct.unpack_from("<Q", body, offset + 1)
-            start, offset = offset + 9, offset + 9 + length
-            if offset > end_of_chunk:
-                raise EOFError("a chunk record runs past the chunk")
-            if opcode == Opcode.MESSAGE:
-                channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(body, start)
-                self._add_message(channel_id, log_time, body[start + _MESSAGE_PREFIX.size:offset])
-            elif opcode in _PARSED_RECORDS:
-                self._keep(_PARSED_RECORDS[opcode].read(
-                    ReadDataStream(io.BytesIO(body[start:offset]))))
+        try:
+            if compression == "zstd":
+                declared = zstandard.frame_content_size(compressed)
+                if declared not in (-1, uncompressed_size):
+                    raise _DamagedChunk  # never allocate what a damaged frame header says
+                body = zstandard.ZstdDecompressor().decompress(
+                    compressed, max_output_size=max(uncompressed_size, 1))
+            elif compression == "lz4":
+                body = lz4.frame.LZ4FrameDecompressor().decompress(
+                    compressed, max_length=uncompressed_size + 1)
+            elif compression == "":
+                body = compressed
+            else:
+                raise LogFormatError(f"{self.path}: unsupported chunk compression "
+                                     f"{compression!r}")
+        except (LogFormatError, _DamagedChunk):
+            raise
+        except Exception:  # zstd / lz4 errors on damaged frames
+            raise _DamagedChunk from None
+        if len(body) != uncompressed_size or (crc != 0 and zlib.crc32(body) != crc):
+            raise _DamagedChunk
+        records: list[object] = []
+        messages: list[tuple[int, int, bytes]] = []
+        try:
+            offset, end_of_chunk = 0, len(body)
+            while offset < end_of_chunk:
+                opcode = body[offset]
+                (length,) = struct.unpack_from("<Q", body, offset + 1)
+                start, offset = offset + 9, offset + 9 + length
+                if offset > end_of_chunk:
+                    raise _DamagedChunk
+                if opcode == Opcode.MESSAGE:
+                    channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(body, start)
+                    messages.append((channel_id, _log_time(log_time),
+                                     body[start + _MESSAGE_PREFIX.size:offset]))
+                elif opcode in _PARSED_RECORDS:
+                    records.append(_PARSED_RECORDS[opcode].read(
+                        ReadDataStream(io.BytesIO(body[start:offset]))))
+        except Exception:  # a CRC-valid chunk that is still not MCAP (written wrong)
+            raise _DamagedChunk from None
+        for record in records:
+            self._keep(record)
+        for channel_id, log_time, payload in messages:
+            self._add_message(channel_id, log_time, payload)
 
     def _add_message(self, channel_id: int, log_time: int, payload: bytes) -> None:
         topic = self._by_channel.get(channel_id)
         if topic is None:
             channel = self._channels.get(channel_id)
-            if channel is None:
-                raise LogFormatError(f"{self.path}: message on unknown channel {channel_id}")
+            if channel is None:  # its channel record may come later (a damaged chunk)
+                self._orphans.setdefault(channel_id, []).append((log_time, payload))
+                return
             topic = self._topics.get(channel.topic)
             if topic is None:
                 schema = self._schemas.get(channel.schema_id)
@@ -232,6 +324,15 @@ class LogReader:
     def topic_type(self, topic: str) -> str:
         """The message type name of a topic."""
         return self._topic(topic).typename
+
+    def expect_type(self, topic: str, *typenames: str) -> str:
+        """The type of ``topic``; SchemaError unless it is one of ``typenames``."""
+        typename = self.topic_type(topic)
+        if typename not in typenames:
+            expected = " or ".join(typenames)
+            raise SchemaError(f"{self.path.name}: topic {topic!r} holds {typename or 'untyped'} "
+                              f"messages, expected {expected}")
+        return typename
 
     def raw(self, topic: str) -> tuple[np.ndarray, list[bytes]]:
         """Log times (int64 ns, sorted) and CDR payloads of one topic."""

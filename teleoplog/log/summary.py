@@ -31,13 +31,20 @@ def summarize(path: Path) -> dict[str, Any]:
         "metadata": metadata,
         "attachments": [a.name for a in reader.attachments()],
         "complete": not reader.recovered,
+        "damaged_chunks": reader.damaged_chunks,
+        "recovery_note": reader.recovery_note,
     }
 
 
 def format_summary(summary: dict[str, Any]) -> str:
     """Human-readable lines for one summary."""
-    lines = [f"{summary['path']}  ({summary['duration_s']:.2f} s"
-             + ("" if summary["complete"] else ", NOT FINISHED: recovered") + ")"]
+    state = ""
+    if summary.get("damaged_chunks"):
+        n = summary['damaged_chunks']
+        state = f", DAMAGED: {n} chunk{'s' if n > 1 else ''} skipped, the rest recovered"
+    elif not summary["complete"]:
+        state = ", NOT FINISHED: recovered"
+    lines = [f"{summary['path']}  ({summary['duration_s']:.2f} s{state})"]
     for name, topic in summary["topics"].items():
         rate = f"{topic['rate_hz']:.1f} Hz" if topic["rate_hz"] else "-"
         lines.append(f"  {name:<28} {topic['type']:<38} {topic['count']:>7}  {rate}")

@@ -1,8 +1,10 @@
 """MCAP writer: profile ``ros2``, CDR messages, ``ros2msg`` schemas, zstd chunks.
 
-The file is written to ``<name>.partial`` beside the target and renamed into place by
-:meth:`LogWriter.close`, so a crash never leaves a half file that looks whole; the
-partial file is still readable (see :mod:`teleoplog.log.reader`) up to its last chunk.
+The file is written to ``<name>.partial`` beside the target, flushed to disk (fsync) and
+renamed into place by :meth:`LogWriter.close`, so a crash or a power cut never leaves a
+half file that looks whole; the partial file is still readable (see
+:mod:`teleoplog.log.reader`) up to its last chunk. An output never replaces one of its
+own inputs (those its ``provenance`` record lists).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from teleoplog import __version__
+from teleoplog.errors import ConfigError
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
 
@@ -38,6 +41,38 @@ def metadata_strings(values: Mapping[str, Any]) -> dict[str, str]:
     }
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_not_an_input(path: Path, metadata: Mapping[str, Mapping[str, Any]] | None) -> None:
+    """Refuse to write over a file that the output's provenance lists as an input."""
+    record = (metadata or {}).get("provenance") or {}
+    for source in record.get("inputs", []) if isinstance(record, Mapping) else []:
+        where = source.get("path") if isinstance(source, Mapping) else None
+        if where and (_same_file(path, Path(where))
+                      or path.resolve() == Path(where).resolve()):
+            raise ConfigError(f"the output {path} would replace its input {where}; "
+                              "write it somewhere else")
+
+
+def _fsync_directory(directory: Path) -> None:
+    """Make a rename in ``directory`` durable (best effort: not every system allows it)."""
+    try:
+        handle = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(handle)
+    except OSError:
+        pass
+    finally:
+        os.close(handle)
+
+
 class LogWriter:
     """Write a teleoplog MCAP log; use as a context manager.
 
@@ -56,6 +91,7 @@ class LogWriter:
         self.path = Path(path)
         self.partial = partial_path(self.path)
         self.keep_partial = keep_partial
+        check_not_an_input(self.path, metadata)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._stream: IO[bytes] = open(self.partial, "wb")  # noqa: SIM115 - closed in close()
         self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
@@ -139,8 +175,11 @@ class LogWriter:
         """Finish the file (summary, footer) and rename it into place."""
         if not self._closed:
             self._writer.finish()
+            self._stream.flush()
+            os.fsync(self._stream.fileno())  # the bytes are on disk before the name says so
             self._stream.close()
             os.replace(self.partial, self.path)
+            _fsync_directory(self.path.parent)
             self._closed = True
         return self.path
 

@@ -52,6 +52,13 @@ RECEIVE_BUFFER_BYTES = 1 << 20
 the recorder flushes; 1 MiB holds minutes of a 100 Hz stream."""
 
 
+def check_duration(duration_s: float | None) -> float | None:
+    """A recording duration: None (until stopped) or a positive number of seconds."""
+    if duration_s is not None and not (duration_s > 0 and duration_s < float("inf")):
+        raise ConfigError(f"the duration must be a positive number of seconds, got {duration_s}")
+    return duration_s
+
+
 @dataclass
 class RecorderStats:
     """Counts of one recording."""
@@ -90,8 +97,9 @@ class UdpRecorder:
                  flush_interval_s: float | None = DEFAULT_FLUSH_INTERVAL_S,
                  chunk_size: int = DEFAULT_CHUNK_SIZE,
                  max_unnamed: int = DEFAULT_MAX_UNNAMED) -> None:
-        if flush_interval_s is not None and not flush_interval_s > 0:
-            raise ConfigError("the flush interval must be positive")
+        if flush_interval_s is not None and not (0 < flush_interval_s < float("inf")):
+            raise ConfigError(f"the flush interval must be a positive number of seconds, "
+                              f"got {flush_interval_s}")
         if max_unnamed < 0:
             raise ConfigError("max_unnamed cannot be negative")
         self.out = Path(out)
@@ -132,8 +140,7 @@ class UdpRecorder:
     def run(self, duration_s: float | None = None, *, handle_signals: bool = True,
             config: dict[str, Any] | None = None) -> RecorderStats:
         """Record until the duration, ``stop()`` or a signal; returns the counts."""
-        if duration_s is not None and not duration_s > 0:
-            raise ConfigError("the duration must be positive")
+        check_duration(duration_s)
         previous = self._install_signals() if handle_signals else {}
         settings = {"listen": f"{self.address[0]}:{self.address[1]}", "topic": self.topic,
                     "duration_s": duration_s, "flush_interval_s": self.flush_interval_s,

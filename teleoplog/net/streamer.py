@@ -64,6 +64,13 @@ def resample_indices(stamps_ns: np.ndarray, rate_hz: float) -> np.ndarray:
     return np.searchsorted(stamps_ns, ticks, side="right") - 1
 
 
+def check_stream_options(rate_hz: float, speed: float, hello_interval_s: float) -> None:
+    """The rate, speed and HELLO interval of a stream: positive finite numbers."""
+    for name, value in (("rate", rate_hz), ("speed", speed), ("hello interval", hello_interval_s)):
+        if not (np.isfinite(value) and value > 0):
+            raise ConfigError(f"the {name} must be a positive number, got {value}")
+
+
 def stream_log(
     stamps_ns: np.ndarray,
     values: np.ndarray,
@@ -83,8 +90,10 @@ def stream_log(
     values = np.asarray(values, dtype=np.float64)
     if values.ndim != 2 or values.shape[1] != len(names):
         raise ConfigError(f"values of shape {values.shape} do not match {len(names)} names")
-    if not rate_hz > 0 or not speed > 0 or not hello_interval_s > 0:
-        raise ConfigError("rate, speed and hello interval must be positive")
+    check_stream_options(rate_hz, speed, hello_interval_s)
+    if not np.isfinite(values).all():  # refused before the first datagram, not half-way
+        row = int(np.flatnonzero(~np.isfinite(values).all(axis=1))[0])
+        raise ConfigError(f"sample {row} holds a value that is not finite; nothing was sent")
     if channel is not None and rng is None:
         raise ConfigError("a delay model needs a seeded random generator")
     encode_hello(start_seq, 0, names)  # fail early when the names cannot be sent

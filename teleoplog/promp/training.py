@@ -45,6 +45,10 @@ class TrainConfig:
     segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
     min_demonstrations: int = 2
 
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.ridge) and self.ridge >= 0):
+            raise ConfigError(f"the ridge factor must be a finite number >= 0, got {self.ridge}")
+
 
 @dataclass(frozen=True)
 class MotionSegment:

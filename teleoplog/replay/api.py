@@ -42,7 +42,8 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
     stats = result.receiver_stats
     return {
         "ticks": len(result.ticks.tick_ns),
-        "feedback_rms": rms_by_channel(rms, result.channels),
+        "feedback_rms": {c: v if np.isfinite(v) else None  # None: never met the motion
+                         for c, v in rms_by_channel(rms, result.channels).items()},
         "task": max(set(tasks), key=tasks.count) if tasks else None,
         "final_task": tasks[-1] if tasks else None,
         "modes": {m: modes.count(m) for m in sorted(set(modes))},

@@ -60,6 +60,8 @@ class ReplayConfig:
             if not (value >= 0 and value < 3600):
                 raise ConfigError(f"{name.replace('_s', '').replace('_', ' ')} must be "
                                   f"between 0 and 3600 s, got {value}")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ConfigError(f"the seed must be a whole number >= 0, got {self.seed!r}")
         if not self.tick_rate_hz > 0 or not self.controller_rate_hz > 0:
             raise ConfigError("rates must be positive")
         if self.tick_rate_hz % self.controller_rate_hz:

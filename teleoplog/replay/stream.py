@@ -9,6 +9,7 @@ import numpy as np
 
 from teleoplog.errors import LogFormatError, ModelError
 from teleoplog.log import LogReader
+from teleoplog.log import types as t
 from teleoplog.log.topics import OPERATOR_REFERENCE
 
 MIN_SAMPLES = 2
@@ -35,12 +36,12 @@ class OperatorStream:
         return OperatorStream(self.stamps_ns, self.values[:, index], channels, self.source)
 
 
-def validate_stream(stream: OperatorStream) -> OperatorStream:
-    """Reject what a replay cannot use; one clear message per problem."""
+def validate_stream(stream: OperatorStream, purpose: str = "a replay") -> OperatorStream:
+    """Reject what a replay (or ``purpose``) cannot use; one clear message per problem."""
     name = Path(stream.source).name or "the operator stream"
     if len(stream.stamps_ns) < MIN_SAMPLES:
         raise LogFormatError(f"{name}: the operator stream has {len(stream.stamps_ns)} "
-                             f"samples; a replay needs at least {MIN_SAMPLES}")
+                             f"samples; {purpose} needs at least {MIN_SAMPLES}")
     steps = np.diff(stream.stamps_ns)
     if np.any(steps <= 0):
         first = int(np.flatnonzero(steps <= 0)[0]) + 1
@@ -53,8 +54,11 @@ def validate_stream(stream: OperatorStream) -> OperatorStream:
     return stream
 
 
-def read_operator_stream(path: Path, topic: str = OPERATOR_REFERENCE) -> OperatorStream:
-    """The operator reference stream of a log, validated."""
-    columns = LogReader(path).columns(topic)
+def read_operator_stream(path: Path, topic: str = OPERATOR_REFERENCE,
+                         purpose: str = "a replay") -> OperatorStream:
+    """The operator reference stream of a log (a ReferenceVector topic), validated."""
+    reader = LogReader(path)
+    reader.expect_type(topic, t.REFERENCE_VECTOR)
+    columns = reader.columns(topic)
     return validate_stream(OperatorStream(columns.stamps_ns, columns.values, columns.names,
-                                          str(path)))
+                                          str(path)), purpose)

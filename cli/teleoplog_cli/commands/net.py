@@ -7,12 +7,13 @@ from pathlib import Path
 import click
 import numpy as np
 
-from teleoplog.log import LogReader
+from teleoplog.errors import ConfigError
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.address import is_loopback, parse_address
 from teleoplog.net.channel import ForwardChannel
-from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder
-from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, stream_log
+from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder, check_duration
+from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, check_stream_options, stream_log
+from teleoplog.replay.stream import read_operator_stream
 
 
 @click.command()
@@ -38,17 +39,19 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
            hello_interval: float) -> None:
     """Send LOG's operator stream as UDP datagrams in real time (optionally delayed, lossy)."""
     address = parse_address(to)
-    columns = LogReader(log).columns(topic)
+    check_stream_options(rate, speed, hello_interval)
+    if seed < 0:
+        raise ConfigError(f"the seed must be a whole number >= 0, got {seed}")
     channel = None
     if delay_model or loss or duplicate:
         channel = ForwardChannel.from_specs(delay_model or "constant:0", loss, duplicate)
-    duration = (columns.stamps_ns[-1] - columns.stamps_ns[0]) / 1e9 / speed if len(
-        columns.stamps_ns) else 0.0
+    columns = read_operator_stream(log, topic, purpose="a stream")
+    duration = (columns.stamps_ns[-1] - columns.stamps_ns[0]) / 1e9 / speed
     click.echo(f"streaming {len(columns.stamps_ns)} samples of {topic} "
-               f"({len(columns.names)} channels, {duration:.1f} s) to {address[0]}:{address[1]}",
-               err=True)
+               f"({len(columns.channels)} channels, {duration:.1f} s) to "
+               f"{address[0]}:{address[1]}", err=True)
     try:
-        report = stream_log(columns.stamps_ns, columns.values, columns.names, address,
+        report = stream_log(columns.stamps_ns, columns.values, columns.channels, address,
                             channel=channel, rng=np.random.default_rng(seed), rate_hz=rate,
                             speed=speed, hello_interval_s=hello_interval)
     except KeyboardInterrupt:
@@ -73,6 +76,7 @@ def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
         topic: str) -> None:
     """Record the operator packets arriving over UDP into an MCAP log."""
     host, port = parse_address(listen, allow_any_port=True)
+    check_duration(duration)
     with UdpRecorder(out, host, port, topic=topic, flush_interval_s=flush_interval) as recorder:
         where = f"{recorder.address[0]}:{recorder.address[1]}"
         note = "" if is_loopback(host) else " (not loopback: reachable from the network)"

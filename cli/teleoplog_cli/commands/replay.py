@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
 import sys
 from pathlib import Path
 
 import click
 
-from teleoplog.batch import plan_jobs, run_jobs
+from teleoplog.batch import check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
-from teleoplog.replay.api import replay_job, replay_log
+from teleoplog.replay.api import load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 
 
@@ -51,6 +53,30 @@ def replay_options(function):
     return function
 
 
+class _NoBar:
+    """Stands in for a progress bar when stderr is not a terminal (logs, pipes, tests)."""
+
+    length = 0
+    pos = 0
+
+    def update(self, steps: int) -> None:
+        self.pos += steps
+
+    def render_finish(self) -> None:
+        pass
+
+
+@contextlib.contextmanager
+def _progress(label: str, length: int):
+    """A progress bar on stderr only for a person at a terminal: a pipeline's stderr holds
+    nothing but errors and warnings, one line each."""
+    if sys.stderr.isatty():
+        with click.progressbar(length=length, label=label, file=sys.stderr) as bar:
+            yield bar
+    else:
+        yield _NoBar()
+
+
 def _config(options: dict) -> ReplayConfig:
     delays_from = options.pop("delays_from")
     no_ik = options.pop("no_ik")
@@ -68,8 +94,7 @@ def replay(log: Path, out: Path, as_json: bool, **options) -> None:
     """Replay an operator LOG under a synthetic network, through predictor and IK."""
     model = options["model"]
     config = _config(options)
-    with click.progressbar(length=1, label="replay", file=sys.stderr,
-                           show_eta=False) as bar:
+    with _progress("replay", 1) as bar:
         def progress(done: int, total: int) -> None:
             bar.length = total
             bar.update(done - bar.pos)
@@ -82,7 +107,12 @@ def replay(log: Path, out: Path, as_json: bool, **options) -> None:
     hands = [c for c in rms if "hand" in c]
     click.echo(f"wrote {out}: {summary['ticks']} ticks, task {summary['task']}, "
                f"modes {summary['modes']}")
-    click.echo("feedback RMS (cm): " + ", ".join(f"{c} {rms[c] * 100:.2f}" for c in hands))
+    click.echo("feedback RMS (cm): " + ", ".join(f"{c} {_cm(rms[c])}" for c in hands))
+
+
+def _cm(value: float | None) -> str:
+    """Metres as centimetres; n/a when the feedback never met the operator's motion."""
+    return "n/a" if value is None or not math.isfinite(value) else f"{value * 100:.2f}"
 
 
 @click.group()
@@ -105,12 +135,13 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
     """Replay every log of PATHS into OUT (same relative layout); exit 1 if any failed."""
     model = options["model"]
     config = _config(options)
+    check_workers(workers)
+    load_model(model, config.predictor)  # a bad model is one error, not one per job
     sources = find_logs(paths)
     jobs = plan_jobs(sources, list(paths), out,
                      {"model": str(model) if model else None, "config": config.to_dict()})
     failures = []
-    with click.progressbar(length=len(jobs), label="batch replay",
-                           file=sys.stderr) as bar:
+    with _progress("batch replay", len(jobs)) as bar:
         def on_result(result) -> None:
             bar.update(1)
             if result.status == "failed":
@@ -144,8 +175,8 @@ def demo(out: Path, workers: int, seed: int) -> None:
             bar_holder["bar"].render_finish()
         click.echo(label, err=True)
         if total:
-            bar_holder["bar"] = click.progressbar(length=total,
-                                                  file=sys.stderr)
+            bar_holder["bar"] = (click.progressbar(length=total, file=sys.stderr)
+                                 if sys.stderr.isatty() else _NoBar())
 
     def progress(_result) -> None:
         bar_holder["bar"].update(1)
