@@ -8,15 +8,18 @@ A manifest (JSON) names the model's training logs and the cases::
                 "config": {"predictor": "promp", "seed": 0}}]}
 
 Paths are relative to the manifest's folder; each case's golden output is
-``<folder>/<name>.mcap``. ``update`` rewrites them (on purpose: after a change whose
-effect on the outputs was reviewed); ``check`` replays into a scratch folder and compares
-with :func:`teleoplog.analysis.diff.diff_logs`: floating-point noise passes, a changed
-topic, channel, count or mode fails.
+``<folder>/<name>.mcap``. Inputs are only read and may lie outside the folder (the shipped
+manifest reads ``../multiple-tasks``); outputs never leave it: a case name is a plain file
+name, and an output never replaces an input. ``update`` rewrites them (on purpose: after
+a change whose effect on the outputs was reviewed); ``check`` replays into a scratch
+folder and compares with :func:`teleoplog.analysis.diff.diff_logs`: floating-point noise
+passes, a changed topic, channel, count or mode fails.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +29,8 @@ from teleoplog.analysis.diff import DiffReport, ToleranceRules, diff_logs
 from teleoplog.errors import ConfigError
 
 DEFAULT_TOLERANCES = ("1e-6",)
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*")
+"""A case name: its golden output ``<name>.mcap`` stays in the manifest's folder."""
 
 
 @dataclass(frozen=True)
@@ -66,10 +71,14 @@ class GoldenManifest:
         except (KeyError, TypeError, AttributeError) as error:
             raise ConfigError(f"{path}: malformed golden manifest ({error})") from None
         names = [c.name for c in cases]
-        if len(set(names)) != len(names) or any("/" in n or n.startswith(".") for n in names):
-            raise ConfigError(f"{path}: case names must be unique plain file names")
-        return cls(folder, train, model.get("onset_speed"),
-                   tuple(raw.get("tolerance", DEFAULT_TOLERANCES)), cases)
+        if len(set(names)) != len(names) or not all(_PLAIN_NAME.fullmatch(n) for n in names):
+            raise ConfigError(f"{path}: case names must be unique plain file names "
+                              "(letters, digits, '_', '-', '.'; not starting with '.')")
+        tolerances = raw.get("tolerance", DEFAULT_TOLERANCES)
+        if not isinstance(tolerances, list | tuple) or not all(isinstance(t, str)
+                                                                 for t in tolerances):
+            raise ConfigError(f"{path}: 'tolerance' must be a list of strings")
+        return cls(folder, train, model.get("onset_speed"), tuple(tolerances), cases)
 
     def golden_path(self, case: GoldenCase) -> Path:
         """Where a case's golden output lives."""
@@ -96,7 +105,7 @@ def _replay_cases(manifest: GoldenManifest, out_dir: Path, scratch: Path) -> lis
     written = []
     for case in manifest.cases:
         target = out_dir / f"{case.name}.mcap"
-        config = ReplayConfig(**case.config)
+        config = ReplayConfig.from_dict(case.config)
         replay_log(case.input, target, model if config.predictor == "promp" else None, config)
         written.append(target)
     return written

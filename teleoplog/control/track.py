@@ -115,6 +115,7 @@ def track_log(
     topic = topic or tp.OPERATOR_REFERENCE
     if not reader.has_topic(topic):
         raise LogFormatError(f"{reference_log}: no topic {topic}")
+    reader.expect_type(topic, t.REFERENCE_VECTOR)
     columns = reader.columns(topic)
     robot = RobotModel(model_name)
     tracking = track_reference(columns.stamps_ns, columns.values, columns.names, robot, config,

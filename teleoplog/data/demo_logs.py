@@ -12,7 +12,7 @@ from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demonstration import Demonstration
 from teleoplog.data.files import expand_files
 from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
-from teleoplog.errors import LogFormatError
+from teleoplog.errors import ConfigError, LogFormatError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import types as t
 from teleoplog.log.topics import OPERATOR_REFERENCE
@@ -68,6 +68,8 @@ def write_demonstration(path: Path, demo: SynthDemo, seed: int) -> Path:
 
 def write_dataset(dataset: str, out_dir: Path, seed: int = 0) -> list[Path]:
     """Generate a whole dataset into ``out_dir/<split>/<task>/<n>.mcap``."""
+    if not isinstance(seed, int) or seed < 0:
+        raise ConfigError(f"the seed must be a whole number >= 0, got {seed!r}")
     written = []
     for spec in dataset_specs(dataset):
         demo = synthesize(spec, seed)

@@ -195,7 +195,7 @@ class LogReader:
             f"on {len(self._topics)} topics from {size} bytes{dropped}"
         )
         category = DamagedLogWarning if self.damaged_chunks else TruncatedLogWarning
-        warnings.warn(self.recovery_note, category, stacklevel=3)
+        warnings.warn(self.recovery_note, category, stacklevel=4)  # at LogReader()
 
     def _read_chunk(self, data: bytes, start: int, end: int) -> None:
         """Check a chunk (size, CRC-32) and parse its records; all or nothing.

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from scipy.signal import lfilter
 
 from teleoplog.errors import ConfigError
 from teleoplog.net.spec import Spec, SpecModel, format_seconds, parse_duration_ns, parse_float
@@ -224,6 +223,8 @@ class CorrelatedNormalDelay(DelayModel):
         return self.mean_ns
 
     def _draw_ns(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        from scipy.signal import lfilter  # imported here: scipy.signal costs every CLI 0.9 s
+
         innovations = rng.standard_normal(n)
         innovations[1:] *= np.sqrt(1.0 - self.rho**2)
         x = lfilter([1.0], [1.0, -self.rho], innovations)

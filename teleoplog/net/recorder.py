@@ -30,6 +30,7 @@ import socket
 import threading
 import time
 from collections import Counter, deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -138,8 +139,13 @@ class UdpRecorder:
 
     # -- recording -----------------------------------------------------------------
     def run(self, duration_s: float | None = None, *, handle_signals: bool = True,
-            config: dict[str, Any] | None = None) -> RecorderStats:
-        """Record until the duration, ``stop()`` or a signal; returns the counts."""
+            config: dict[str, Any] | None = None,
+            on_start: Callable[[], None] | None = None) -> RecorderStats:
+        """Record until the duration, ``stop()`` or a signal; returns the counts.
+
+        ``on_start`` is called once the log is open and the signal handlers are in place:
+        from then on a SIGINT / SIGTERM finishes the file properly.
+        """
         check_duration(duration_s)
         previous = self._install_signals() if handle_signals else {}
         settings = {"listen": f"{self.address[0]}:{self.address[1]}", "topic": self.topic,
@@ -149,6 +155,8 @@ class UdpRecorder:
         try:
             with LogWriter(self.out, chunk_size=self.chunk_size, metadata=metadata,
                            keep_partial=True) as writer:
+                if on_start is not None:
+                    on_start()
                 self._loop(writer, duration_s)
                 writer.add_metadata("recorder", self.stats.to_dict())
         finally:

@@ -84,6 +84,6 @@ def replay_log(
 def replay_job(source: Path, target: Path, options: dict[str, Any]) -> dict[str, Any]:
     """A batch job: ``options`` holds ``model`` (path or None) and ``config`` (a dict)."""
     model = options.get("model")
-    config = ReplayConfig(**options.get("config", {}))
+    config = ReplayConfig.from_dict(options.get("config", {}))
     _, summary = replay_log(source, target, Path(model) if model else None, config)
     return summary

@@ -6,7 +6,8 @@ no jitter and a jitter buffer of length 0 (S6-S10): a mean round trip of 1.5 s.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from teleoplog.errors import ConfigError
@@ -66,6 +67,21 @@ class ReplayConfig:
             raise ConfigError("rates must be positive")
         if self.tick_rate_hz % self.controller_rate_hz:
             raise ConfigError("the tick rate must be a multiple of the controller rate")
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> ReplayConfig:
+        """A configuration from plain data (a manifest, a batch job); unknown keys refused."""
+        if not isinstance(values, Mapping):
+            raise ConfigError(f"a replay configuration is a mapping, got {type(values).__name__}")
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(str(k) for k in values if k not in known)
+        if unknown:
+            raise ConfigError(f"unknown replay option {unknown[0]!r} (known: "
+                              f"{', '.join(sorted(known))})")
+        try:
+            return cls(**values)
+        except TypeError as error:  # a value of the wrong kind, e.g. a list for a number
+            raise ConfigError(f"bad replay configuration: {error}") from None
 
     @property
     def controller_every(self) -> int:

@@ -30,6 +30,9 @@ def read_human_log(path: Path | str, topic: str | None = None) -> HumanMotion:
     reader = LogReader(path)
     if not reader.has_topic(topic):
         raise LogFormatError(f"{path}: no topic {topic} (import a human recording first)")
+    from teleoplog.log import types as t
+
+    reader.expect_type(topic, t.TF_MESSAGE)
     columns = reader.columns(topic)
     missing = [s for s in MVN_SEGMENTS if f"{s}.x" not in columns.names]
     if missing:

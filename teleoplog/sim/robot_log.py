@@ -63,6 +63,7 @@ def read_joint_stream(path: Path | str, topic: str = tp.ROBOT_JOINT_STATES
                       ) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
     """Stamps (T,) ns, joint names and positions (T, J) of a JointState topic."""
     reader = LogReader(path)
+    reader.expect_type(topic, t.JOINT_STATE)
     columns = reader.columns(topic, "position")
     return columns.stamps_ns, tuple(columns.names), columns.values
 

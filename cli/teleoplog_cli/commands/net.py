@@ -80,8 +80,8 @@ def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
     with UdpRecorder(out, host, port, topic=topic, flush_interval_s=flush_interval) as recorder:
         where = f"{recorder.address[0]}:{recorder.address[1]}"
         note = "" if is_loopback(host) else " (not loopback: reachable from the network)"
-        click.echo(f"listening on {where}{note}, recording to {out}", err=True)
-        stats = recorder.run(duration)
+        stats = recorder.run(duration, on_start=lambda: click.echo(
+            f"listening on {where}{note}, recording to {out}", err=True))
     click.echo(f"recorded {stats.recorded} packets ({stats.datagrams} datagrams, "
                f"{stats.hellos} hello, {stats.malformed_total} malformed, "
                f"{stats.unnamed_dropped} without names) to {out}")
