@@ -125,12 +125,18 @@ class LogWriter:
     def write(self, topic: str, typename: str, message: Any, log_time_ns: int,
               publish_time_ns: int | None = None) -> None:
         """Serialize a rosbags message and append it to ``topic``."""
+        self.write_serialized(topic, typename, t.serialize(message, typename), log_time_ns,
+                              publish_time_ns)
+
+    def write_serialized(self, topic: str, typename: str, data: bytes, log_time_ns: int,
+                         publish_time_ns: int | None = None) -> None:
+        """Append CDR bytes of ``typename`` (from rosbags, or a PacketTemplate) to ``topic``."""
         channel_id = self._channel(topic, typename)
         self._writer.add_message(
             channel_id=channel_id,
             log_time=int(log_time_ns),
             publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
-            data=t.serialize(message, typename),
+            data=data,
             sequence=self._sequence[topic],
         )
         self._sequence[topic] += 1

@@ -37,7 +37,9 @@ from typing import Any
 
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogWriter
+from teleoplog.log.packet_template import PacketTemplate
 from teleoplog.log.topics import RECEIVED_PACKETS
+from teleoplog.log.types import PACKET
 from teleoplog.log.writer import DEFAULT_CHUNK_SIZE
 from teleoplog.net.address import LOOPBACK, udp_socket
 from teleoplog.net.rxstamp import DatagramReader
@@ -48,9 +50,10 @@ DEFAULT_FLUSH_INTERVAL_S = 1.0
 POLL_INTERVAL_S = 0.05
 """How often the receive loop wakes up to check the stop conditions and the flush timer."""
 DEFAULT_MAX_UNNAMED = 1000
-RECEIVE_BUFFER_BYTES = 1 << 20
+RECEIVE_BUFFER_BYTES = 4 << 20
 """The kernel's socket buffer (capped by net.core.rmem_max): datagrams wait there while
-the recorder flushes; 1 MiB holds minutes of a 100 Hz stream."""
+the recorder compresses a chunk or fsyncs; 4 MiB holds minutes of a 100 Hz stream and
+about 0.3 s of a 10x flood (10,000 datagrams/s)."""
 
 
 def check_duration(duration_s: float | None) -> float | None:
@@ -121,6 +124,7 @@ class UdpRecorder:
             self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER_BYTES)
         self.address: tuple[str, int] = self._sock.getsockname()[:2]
         self.stats = RecorderStats()
+        self._template: PacketTemplate | None = None
 
     # -- control -------------------------------------------------------------------
     def stop(self) -> None:
@@ -229,8 +233,10 @@ class UdpRecorder:
         if packet.values.size != len(names):
             stats.malformed["channels"] += 1
             return
-        writer.write_packet(self.topic, packet.seq, packet.send_ns, receive_ns, names,
-                            packet.values)
+        if self._template is None or self._template.names != names:
+            self._template = PacketTemplate(names)
+        writer.write_serialized(self.topic, PACKET, self._template.serialize(
+            packet.seq, packet.send_ns, receive_ns, packet.values), receive_ns)
         stats.recorded += 1
         if stats.first_receive_ns is None:
             stats.first_receive_ns = receive_ns

@@ -82,7 +82,8 @@ def files(tmp_path_factory) -> dict[str, Path]:
     shutil.copy(TEST_LOG, batch_in / "0.mcap")
     return {"batch_in": batch_in, "root": root, "empty_dir": root / "empty_dir", "text": text,
             "nan_csv": nan_csv, "dataset": root / "datasetMultipleTasks",
-            "missing": root / "missing.mcap", "golden": folder, **{f"manifest_{n}": folder / f"{n}.json" for n in manifests}}
+            "missing": root / "missing.mcap", "golden": folder,
+            **{f"manifest_{n}": folder / f"{n}.json" for n in manifests}}
 
 
 def resolve(args: list[str], sources: dict[str, dict[str, Path]]) -> list[str]:
