@@ -285,14 +285,24 @@ def _log_entry(path: Path, dataset: str | None, rate_hz: float) -> _LogEntry:
     if name not in FOLDER_OF_DATASET:
         raise LogFormatError(f"{path}: dataset {name!r} is none of "
                              f"{', '.join(FOLDER_OF_DATASET)}; give the dataset")
-    if not info.get("task"):
+    task, split = info.get("task"), info.get("split", "train")
+    if not task:
         raise LogFormatError(f"{path}: no task in its demonstration metadata")
+    if task != task_label(task):  # the task names a folder: a plain label, never a path
+        raise LogFormatError(f"{path}: task {task!r} in its metadata is not a plain name "
+                             f"(such as {task_label(task)!r})")
+    if split not in SPLITS:
+        raise LogFormatError(f"{path}: split {split!r} in its metadata is not train or test")
     stamps = columns.stamps_ns - columns.stamps_ns[0] if len(values) else columns.stamps_ns
     expected = sample_stamps_ns(len(values), rate_hz)
     if np.any(np.abs(stamps - expected) > NS_PER_S / rate_hz / 10):
         raise LogFormatError(f"{path}: {OPERATOR_REFERENCE} is not sampled at {rate_hz:g} Hz")
-    return _LogEntry(name, info["task"], info.get("split", "train"),
-                     int(info.get("repetition", 0)), values)
+    try:
+        repetition = int(info.get("repetition", 0))
+    except ValueError:
+        raise LogFormatError(f"{path}: repetition {info.get('repetition')!r} in its metadata "
+                             "is not a number") from None
+    return _LogEntry(name, task, split, repetition, values)
 
 
 def write_andydata_layout(
