@@ -227,10 +227,9 @@ class LogReader:
                     compressed, max_length=uncompressed_size + 1)
             elif compression == "":
                 body = compressed
-            else:
-                raise LogFormatError(f"{self.path}: unsupported chunk compression "
-                                     f"{compression!r}")
-        except (LogFormatError, _DamagedChunk):
+            else:  # MCAP knows no other: a damaged name (or a file from no MCAP writer)
+                raise _DamagedChunk
+        except _DamagedChunk:
             raise
         except Exception:  # zstd / lz4 errors on damaged frames
             raise _DamagedChunk from None
