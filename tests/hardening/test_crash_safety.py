@@ -18,12 +18,18 @@ from click.testing import CliRunner
 
 from benchmarks.bench_recorder import NAMES, RecorderProcess, kill_mid_stream
 from teleoplog.log import LogReader
-from teleoplog.log.topics import RECEIVED_PACKETS
+from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.logs import read_packets
 from teleoplog.net.streamer import stream_log
 from teleoplog.promp.model import ProMPModel
 from teleoplog_cli.main import cli
-from tests.hardening.inputs import SAMPLES, TEST_LOG, run_cli, split_stderr, write_segment_csv
+from tests.hardening.inputs import (
+    SAMPLES,
+    run_cli,
+    split_stderr,
+    write_reference_log,
+    write_segment_csv,
+)
 
 FLUSH_S = 0.2
 
@@ -130,7 +136,11 @@ def sources(tmp_path_factory) -> dict[str, Path]:
     from teleoplog.data.importers.andydata import export_andydata
 
     export_andydata(SAMPLES / "train" / "pick_low", dataset, dataset="multiple-tasks")
-    return {"csv": csv, "dataset": dataset}
+    columns = LogReader(SAMPLES / "test" / "pick_low" / "0.mcap").columns(OPERATOR_REFERENCE)
+    logs = root / "logs"
+    for i in range(2):  # 3 s each: enough for the writers to write several chunks
+        write_reference_log(logs / f"{i}.mcap", columns.stamps_ns[:300], columns.values[:300])
+    return {"csv": csv, "dataset": dataset, "logs": logs}
 
 
 def _commands(out: Path, sources: dict[str, Path], models: dict[str, Path]):
@@ -146,10 +156,10 @@ def _commands(out: Path, sources: dict[str, Path], models: dict[str, Path]):
         ("import rosbag", ["import", "rosbag", human, "--out", out / "bag"]),
         ("train", ["train", SAMPLES / "train" / "pick_low", SAMPLES / "train" / "place_table",
                    "--out", out / "model.npz", "--onset-speed", "0.02"]),
-        ("replay", ["replay", TEST_LOG, "--model", model, "--no-ik", "--out",
-                    out / "replay.mcap"]),
-        ("batch replay", ["batch", "replay", SAMPLES / "test" / "pick_low", "--out",
-                          out / "batch", "--model", model, "--no-ik"]),
+        ("replay", ["replay", sources["logs"] / "0.mcap", "--model", model, "--no-ik",
+                    "--out", out / "replay.mcap"]),
+        ("batch replay", ["batch", "replay", sources["logs"], "--out", out / "batch",
+                          "--model", model, "--no-ik"]),
         ("retarget", ["retarget", human, "--out", reference]),
         ("track", ["track", reference, "--out", tracked, "--settle-ticks", "10"]),
         ("simulate", ["simulate", tracked, "--out", out / "simulated.mcap", "--no-cameras"]),

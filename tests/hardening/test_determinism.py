@@ -46,9 +46,10 @@ def test_batch_replay_is_byte_identical_for_any_worker_count_and_to_replay(tmp_p
     single = tmp_path / "single.mcap"
     _run("replay", source / "pick_low" / "0.mcap", "--model", model, "--out", single, *OPTIONS)
     assert single.read_bytes() == one["pick_low/0.mcap"]
-    _run("batch", "replay", source, "--out", tmp_path / "other_seed", "--model", model,
-         "--workers", "1", *OPTIONS[:-4], "--seed", "8")  # the seed does change the outputs
-    assert _tree(tmp_path / "other_seed")["pick_low/0.mcap"] != one["pick_low/0.mcap"]
+    other = tmp_path / "other_seed.mcap"  # and the seed does change the output
+    _run("replay", source / "pick_low" / "0.mcap", "--model", model, "--out", other,
+         *OPTIONS[:1], *OPTIONS[3:], "--seed", "8")
+    assert other.read_bytes() != one["pick_low/0.mcap"]
 
 
 def test_imports_and_training_are_byte_identical(tmp_path):

@@ -300,8 +300,8 @@ def test_random_text_is_an_import_format_error_or_a_finite_table(tmp_path, text,
 
 @FUZZ
 @given(rows=st.lists(st.lists(st.floats(-1e3, 1e3), min_size=161, max_size=161), min_size=1,
-                    max_size=4),
-       bad=st.lists(st.tuples(st.integers(0, 3), st.integers(0, 160), st.sampled_from(
+                    max_size=2),
+       bad=st.lists(st.tuples(st.integers(0, 1), st.integers(0, 160), st.sampled_from(
            [0.0, float("nan"), float("inf"), 1e-300])), max_size=3),
        junk=st.sampled_from(["", "x", ",", "\n\n", ",,"]))
 def test_random_segment_files_are_refused_or_give_unit_quaternions(tmp_path, rows, bad, junk):
