@@ -15,8 +15,6 @@ and a shorter one.
 Nothing here is a peer comparison: ``peer`` and ``speedup`` are None.
 """
 
-from __future__ import annotations
-
 import os
 import signal
 import socket
@@ -267,26 +265,59 @@ def _row(name: str, value: float, unit: str) -> dict:
     return {"name": name, "value": float(value), "unit": unit, "peer": None, "speedup": None}
 
 
+def _serialization_rows(n: int) -> list[dict]:
+    """The recorder's per-packet serialization: the template against rosbags (its peer)."""
+    from teleoplog.log import messages as m
+    from teleoplog.log import types as t
+    from teleoplog.log.packet_template import PacketTemplate
+
+    values = np.linspace(0.0, 1.0, len(NAMES))
+    template = PacketTemplate(NAMES)
+
+    def ours() -> None:
+        for k in range(n):
+            template.serialize(k, k, k, values)
+
+    def peer() -> None:
+        for k in range(n):
+            t.serialize(m.packet(k, k, k, NAMES, values), t.PACKET)
+
+    best = {}
+    for name, function in (("ours", ours), ("peer", peer)):
+        best[name] = min(_timed(function) for _ in range(3)) / n
+    return [{"name": "Packet CDR bytes (20 channels)", "value": best["ours"] * 1e6,
+             "unit": "us/packet", "peer": "rosbags serialize_cdr",
+             "speedup": best["peer"] / best["ours"]}]
+
+
+def _timed(function) -> float:
+    start = time.perf_counter()
+    function()
+    return time.perf_counter() - start
+
+
 def run(quick: bool) -> list[dict]:
-    """Rows: the flood (rate, duration, sent, recorded, malformed, drops, peak RSS) and the
-    recovery rate after SIGKILL."""
-    rows = []
+    """Rows: the flood (rate, duration, sent, recorded, malformed, drops, peak RSS), the
+    recovery rate after SIGKILL, and the per-packet serialization."""
+    rows = _serialization_rows(2000 if quick else 20000)
     with TemporaryDirectory() as scratch:
-        report = flood(Path(scratch) / "flood.mcap", 10_000.0, 1.5 if quick else 4.0)
-        label = f"flood {report.rate_hz:.0f}/s"
-        rows += [
-            _row(f"{label}: duration", report.duration_s, "s"),
-            _row(f"{label}: datagrams sent", report.sent, "datagrams"),
-            _row(f"{label}: DATA packets sent", report.data_sent, "packets"),
-            _row(f"{label}: packets recorded", report.recorded, "packets"),
-            _row(f"{label}: unnamed (before HELLO) dropped", report.unnamed_dropped, "packets"),
-            _row(f"{label}: malformed sent", sum(report.bad_sent.values()), "datagrams"),
-            _row(f"{label}: malformed counted", sum(report.malformed.values()), "datagrams"),
-            _row(f"{label}: kernel drops", report.kernel_drops, "datagrams"),
-            _row(f"{label}: recorder peak RSS", report.peak_rss_kib / 1024, "MiB"),
-            _row(f"{label}: recorder RSS growth", (report.peak_rss_kib - report.idle_rss_kib)
-                 / 1024, "MiB"),
-        ]
+        for seconds in ((1.5,) if quick else (2.0, 6.0)):
+            report = flood(Path(scratch) / f"flood_{seconds}.mcap", 10_000.0, seconds)
+            label = f"flood {report.rate_hz:.0f}/s {seconds:g} s"
+            rows += [
+                _row(f"{label}: duration", report.duration_s, "s"),
+                _row(f"{label}: datagrams sent", report.sent, "datagrams"),
+                _row(f"{label}: DATA packets sent", report.data_sent, "packets"),
+                _row(f"{label}: packets recorded", report.recorded, "packets"),
+                _row(f"{label}: nameless dropped", report.unnamed_dropped, "packets"),
+                _row(f"{label}: malformed sent", sum(report.bad_sent.values()), "datagrams"),
+                _row(f"{label}: malformed counted", sum(report.malformed.values()),
+                     "datagrams"),
+                _row(f"{label}: kernel drops", report.kernel_drops, "datagrams"),
+                _row(f"{label}: peak RSS", report.peak_rss_kib / 1024, "MiB"),
+                _row(f"{label}: RSS growth", (report.peak_rss_kib - report.idle_rss_kib)
+                     / 1024, "MiB"),
+            ]
         runs = 2 if quick else 5
         rng = np.random.default_rng(0)
         for flush in (1.0, 0.2):
@@ -294,10 +325,9 @@ def run(quick: bool) -> list[dict]:
                                        float(rng.uniform(1.2, 2.5))) for i in range(runs)]
             sent = sum(r.sent_before_kill for r in reports)
             recovered = sum(r.recovered for r in reports)
-            rows.append(_row(f"SIGKILL mid-stream, flush {flush:g} s: recovered "
+            rows.append(_row(f"SIGKILL at 100 Hz, flush {flush:g} s: recovered/sent "
                              f"({runs} runs, {sent} sent)", recovered / sent, "fraction"))
     return rows
-
 
 if __name__ == "__main__":
     for row in run("--quick" in sys.argv):
