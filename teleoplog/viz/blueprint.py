@@ -1,0 +1,93 @@
+"""The layout of a teleoplog recording: 3D scene, overlay plots, predictor and network."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import rerun.blueprint as rrb
+
+from teleoplog.channels import CARTESIAN_CHANNELS
+from teleoplog.viz import entities as e
+from teleoplog.viz import predictor as p
+
+EYE_POSITION = (1.25, -0.95, 1.05)
+"""The 3D view's eye: in front of the robot, to its right, above the hands."""
+EYE_TARGET = (0.12, 0.0, 0.5)
+
+
+def _legend(visible: bool) -> rrb.PlotLegend:
+    return rrb.PlotLegend(corner="LeftTop", visible=visible)
+
+
+def _channel_plot(channel: str, legend: bool = False) -> rrb.TimeSeriesView:
+    return rrb.TimeSeriesView(origin=f"{e.PLOTS}/{channel}", name=channel,
+                              plot_legend=_legend(legend))
+
+
+def _error_plot(name: str, legend: bool = False) -> rrb.TimeSeriesView:
+    return rrb.TimeSeriesView(origin=f"{e.ERRORS}/{name}", name=f"{name} error",
+                              plot_legend=_legend(legend))
+
+
+def _channel_tabs(channels: Sequence[str]) -> list[rrb.Container]:
+    """Tabs of overlay plots: right hand, left hand, CoM and waist, posture, errors."""
+    present = set(channels)
+    groups = {
+        "right hand": ["r_hand_x", "r_hand_y", "r_hand_z"],
+        "left hand": ["l_hand_x", "l_hand_y", "l_hand_z"],
+        "CoM & waist": ["com_x", "com_y", "waist_z"],
+        "posture": [c for c in channels if c not in CARTESIAN_CHANNELS],
+    }
+    tabs: list[rrb.Container] = []
+    for name, members in groups.items():
+        members = [c for c in members if c in present]
+        if not members:
+            continue
+        plots = [_channel_plot(c, legend=k == 0) for k, c in enumerate(members)]
+        tabs.append(rrb.Vertical(*plots, name=name) if len(plots) <= 3
+                    else rrb.Grid(*plots, grid_columns=3, name=name))
+    distances = [_error_plot(f"{body}_distance", legend=k == 0)
+                 for k, body in enumerate(e.BODY_POINTS)]
+    tabs.append(rrb.Vertical(*distances, name="errors (distance)"))
+    tabs.append(rrb.Grid(*[_error_plot(c, legend=k == 0) for k, c in enumerate(channels)],
+                         grid_columns=4, name="errors (channels)"))
+    return tabs
+
+
+def build_blueprint(channels: Sequence[str], cameras: Sequence[str] = ()) -> rrb.Blueprint:
+    """The default layout; ``cameras`` are the camera entities to show under the 3D view."""
+    scene = rrb.Spatial3DView(
+        origin=e.WORLD, name="robot, hands and CoM (ideal / delayed / predicted / commanded /"
+        " achieved / feedback)",
+        eye_controls=rrb.EyeControls3D(position=EYE_POSITION, look_target=EYE_TARGET,
+                                       eye_up=(0.0, 0.0, 1.0)),
+    )
+    left: rrb.Container | rrb.View = scene
+    if cameras:
+        views = [rrb.Spatial2DView(origin=c, name=c.rsplit("/", 1)[-1]) for c in cameras]
+        left = rrb.Vertical(scene, rrb.Horizontal(*views), row_shares=[3, 1])
+    predictor_tabs = rrb.Tabs(
+        rrb.TimeSeriesView(origin=p.BETA, name="beta (S28)"),
+        rrb.TimeSeriesView(origin=p.ALPHA, name="alpha (S18)"),
+        rrb.TimeSeriesView(origin=p.TASK_DISTANCES, name="task distances (S17)"),
+        rrb.TimeSeriesView(origin=p.MODE_CODE, name="mode code"),
+        rrb.TextLogView(origin=p.LOG, name="mode log"),
+        rrb.TextDocumentView(origin=e.NOTES, name="about"),
+    )
+    right = rrb.Vertical(
+        rrb.Tabs(*_channel_tabs(channels)),
+        rrb.StateTimelineView(origin=e.PREDICTOR, contents=[p.MODE, p.TASK],
+                              name="predictor mode and task"),
+        rrb.Horizontal(
+            rrb.TimeSeriesView(origin=e.NETWORK, name="delays tau_f, tau_b (s)"),
+            predictor_tabs,
+        ),
+        row_shares=[5, 1, 2],
+    )
+    return rrb.Blueprint(
+        rrb.Horizontal(left, right, column_shares=[2, 3]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline=e.TIME_TIMELINE, state="collapsed"),
+        collapse_panels=False,
+    )
