@@ -70,16 +70,16 @@ def log_predictor(recording: rr.RecordingStream, data: ReplayData, time: Timebas
     trace = data.predictor
     stamps = trace.stamps_ns
     mode_at = changes(trace.modes)
-    recording.send_columns(MODE, indexes=time.indexes(stamps[mode_at]), columns=rr.StateChange.columns(
-        state=[trace.modes[i] for i in mode_at]))
+    recording.send_columns(MODE, indexes=time.indexes(stamps[mode_at]),
+                           columns=rr.StateChange.columns(state=[trace.modes[i] for i in mode_at]))
     codes = np.array([MODES.index(m) if m in MODES else len(MODES) for m in trace.modes], float)
     recording.log(MODE_CODE, rr.SeriesLines(names=["mode (" + ", ".join(
         f"{i} {m}" for i, m in enumerate(MODES)) + ")"], widths=[2.0]), static=True)
     recording.send_columns(MODE_CODE, indexes=time.indexes(stamps),
                            columns=rr.Scalars.columns(scalars=codes))
     task_at = changes(trace.tasks)
-    recording.send_columns(TASK, indexes=time.indexes(stamps[task_at]), columns=rr.StateChange.columns(
-        state=[trace.tasks[i] for i in task_at]))
+    recording.send_columns(TASK, indexes=time.indexes(stamps[task_at]),
+                           columns=rr.StateChange.columns(state=[trace.tasks[i] for i in task_at]))
     events = sorted(set(mode_at.tolist()) | set(task_at.tolist()))
     texts = [f"mode {trace.modes[i]}" + (f", task {trace.tasks[i]}" if trace.tasks[i] else "")
              for i in events]

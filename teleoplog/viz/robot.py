@@ -103,12 +103,13 @@ class RobotScene:
             return
         transforms = [j.compute_transform(0.0, clamp=False) for j in fixed]
         # One transform per row (Rerun resolves one parent per row), static: no index.
-        recording.send_columns(e.ROBOT_STATIC_TRANSFORMS, indexes=[], columns=rr.Transform3D.columns(
+        columns = rr.Transform3D.columns(
             translation=[t.translation.pa_array.to_pylist()[0] for t in transforms],
             quaternion=[t.quaternion.pa_array.to_pylist()[0] for t in transforms],
             parent_frame=[j.parent_link for j in fixed],
             child_frame=[j.child_link for j in fixed],
-        ))
+        )
+        recording.send_columns(e.ROBOT_STATIC_TRANSFORMS, indexes=[], columns=columns)
 
     def log_joints(self, recording: rr.RecordingStream, joints: Columns, time: Timebase) -> None:
         """Each driven joint's transform at every tick (columnar)."""
