@@ -15,18 +15,27 @@ EYE_POSITION = (1.25, -0.95, 1.05)
 EYE_TARGET = (0.12, 0.0, 0.5)
 
 
-def _legend(visible: bool) -> rrb.PlotLegend:
-    return rrb.PlotLegend(corner="LeftTop", visible=visible)
+COLOR_NAMES = {"ideal": "green", "delayed": "red", "predicted": "orange", "commanded": "blue",
+               "achieved": "purple", "feedback": "cyan"}
+"""Names of entities.SOURCE_COLORS, for the colour key in the titles."""
+COLOR_KEY = ", ".join(f"{COLOR_NAMES[s]} {s}" for s in e.SOURCE_COLORS)
+NO_LEGEND = rrb.PlotLegend(visible=False)
+"""Plot legends are clipped to a part of the plot's height: the colour key is in the title of
+the first plot of each tab instead."""
 
 
-def _channel_plot(channel: str, legend: bool = False) -> rrb.TimeSeriesView:
-    return rrb.TimeSeriesView(origin=f"{e.PLOTS}/{channel}", name=channel,
-                              plot_legend=_legend(legend))
+def _unit(channel: str) -> str:
+    return "m" if channel in CARTESIAN_CHANNELS or channel.endswith("_distance") else "rad"
 
 
-def _error_plot(name: str, legend: bool = False) -> rrb.TimeSeriesView:
-    return rrb.TimeSeriesView(origin=f"{e.ERRORS}/{name}", name=f"{name} error",
-                              plot_legend=_legend(legend))
+def _channel_plot(channel: str, key: bool = False) -> rrb.TimeSeriesView:
+    name = f"{channel} ({_unit(channel)})" + (f" - {COLOR_KEY}" if key else "")
+    return rrb.TimeSeriesView(origin=f"{e.PLOTS}/{channel}", name=name, plot_legend=NO_LEGEND)
+
+
+def _error_plot(name: str, key: bool = False) -> rrb.TimeSeriesView:
+    title = f"{name} error vs ideal ({_unit(name)})" + (f" - {COLOR_KEY}" if key else "")
+    return rrb.TimeSeriesView(origin=f"{e.ERRORS}/{name}", name=title, plot_legend=NO_LEGEND)
 
 
 def _channel_tabs(channels: Sequence[str]) -> list[rrb.Container]:
@@ -43,22 +52,22 @@ def _channel_tabs(channels: Sequence[str]) -> list[rrb.Container]:
         members = [c for c in members if c in present]
         if not members:
             continue
-        plots = [_channel_plot(c, legend=k == 0) for k, c in enumerate(members)]
+        plots = [_channel_plot(c, key=k == 0 and len(members) <= 3)
+                 for k, c in enumerate(members)]
         tabs.append(rrb.Vertical(*plots, name=name) if len(plots) <= 3
                     else rrb.Grid(*plots, grid_columns=3, name=name))
-    distances = [_error_plot(f"{body}_distance", legend=k == 0)
+    distances = [_error_plot(f"{body}_distance", key=k == 0)
                  for k, body in enumerate(e.BODY_POINTS)]
     tabs.append(rrb.Vertical(*distances, name="errors (distance)"))
-    tabs.append(rrb.Grid(*[_error_plot(c, legend=k == 0) for k, c in enumerate(channels)],
-                         grid_columns=4, name="errors (channels)"))
+    tabs.append(rrb.Grid(*[_error_plot(c) for c in channels], grid_columns=4,
+                         name="errors (channels)"))
     return tabs
 
 
 def build_blueprint(channels: Sequence[str], cameras: Sequence[str] = ()) -> rrb.Blueprint:
     """The default layout; ``cameras`` are the camera entities to show under the 3D view."""
     scene = rrb.Spatial3DView(
-        origin=e.WORLD, name="robot, hands and CoM (ideal / delayed / predicted / commanded /"
-        " achieved / feedback)",
+        origin=e.WORLD, name="robot, hands and CoM (colours as in the plots)",
         eye_controls=rrb.EyeControls3D(position=EYE_POSITION, look_target=EYE_TARGET,
                                        eye_up=(0.0, 0.0, 1.0)),
     )
@@ -67,7 +76,7 @@ def build_blueprint(channels: Sequence[str], cameras: Sequence[str] = ()) -> rrb
         views = [rrb.Spatial2DView(origin=c, name=c.rsplit("/", 1)[-1]) for c in cameras]
         left = rrb.Vertical(scene, rrb.Horizontal(*views), row_shares=[3, 1])
     predictor_tabs = rrb.Tabs(
-        rrb.TimeSeriesView(origin=p.BETA, name="beta (S28)"),
+        rrb.TimeSeriesView(origin=p.BETA, name="beta per channel (S28)", plot_legend=NO_LEGEND),
         rrb.TimeSeriesView(origin=p.ALPHA, name="alpha (S18)"),
         rrb.TimeSeriesView(origin=p.TASK_DISTANCES, name="task distances (S17)"),
         rrb.TimeSeriesView(origin=p.MODE_CODE, name="mode code"),
