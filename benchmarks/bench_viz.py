@@ -10,8 +10,8 @@ import rerun as rr
 
 from teleoplog.replay.api import replay_log
 from teleoplog.replay.config import ReplayConfig
-from teleoplog.viz import read_replay, write_rrd
 from teleoplog.viz import entities as e
+from teleoplog.viz import read_replay, write_rrd
 from teleoplog.viz.overlays import log_channel_series
 from teleoplog.viz.timeline import Timebase
 

@@ -15,10 +15,7 @@ EYE_POSITION = (1.25, -0.95, 1.05)
 EYE_TARGET = (0.12, 0.0, 0.5)
 
 
-COLOR_NAMES = {"ideal": "green", "delayed": "red", "predicted": "orange", "commanded": "blue",
-               "achieved": "purple", "feedback": "cyan"}
-"""Names of entities.SOURCE_COLORS, for the colour key in the titles."""
-COLOR_KEY = ", ".join(f"{COLOR_NAMES[s]} {s}" for s in e.SOURCE_COLORS)
+COLOR_KEY = e.COLOR_KEY
 NO_LEGEND = rrb.PlotLegend(visible=False)
 """Plot legends are clipped to a part of the plot's height: the colour key is in the title of
 the first plot of each tab instead."""

@@ -35,6 +35,10 @@ SOURCE_COLORS: dict[str, tuple[int, int, int]] = {
     "feedback": (30, 210, 220),
 }
 """One colour per stream, the same in the 3D view and in every plot."""
+COLOR_NAMES: dict[str, str] = {"ideal": "green", "delayed": "red", "predicted": "orange",
+                               "commanded": "blue", "achieved": "purple", "feedback": "cyan"}
+"""The names of SOURCE_COLORS, for colour keys."""
+COLOR_KEY = ", ".join(f"{COLOR_NAMES[s]} {s}" for s in SOURCE_COLORS)
 
 SOURCE_LABELS: dict[str, str] = {
     "ideal": "ideal (operator, /operator/reference)",

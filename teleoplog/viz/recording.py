@@ -13,6 +13,7 @@ from pathlib import Path
 
 import rerun as rr
 
+from teleoplog.channels import CARTESIAN_CHANNELS
 from teleoplog.control.robot import DEFAULT_MODEL
 from teleoplog.errors import ConfigError
 from teleoplog.log import topics as tp
@@ -67,14 +68,13 @@ def _summary_markdown(data: ReplayData, robot_note: str) -> str:
         lines.append(f"- recognised task: {reader_summary['task']}")
     rms = reader_summary.get("feedback_rms")
     if isinstance(rms, dict):
-        hands = {k: v for k, v in rms.items() if k.endswith(("_x", "_y", "_z"))}
         lines.append("- feedback RMS vs ideal (Table S2): " + ", ".join(
-            f"{k} {1000 * v:.1f} mm" for k, v in hands.items() if v == v))
+            f"{k} {1000 * rms[k]:.1f} mm" for k in CARTESIAN_CHANNELS
+            if isinstance(rms.get(k), float) and rms[k] == rms[k]))
     packets = reader_summary.get("packets")
     if isinstance(packets, dict):
         lines.append("- packets: " + ", ".join(f"{k} {v}" for k, v in packets.items()))
-    lines += [f"- robot: {robot_note}", "", "Colours: " + ", ".join(
-        f"{s} = rgb{c}" for s, c in e.SOURCE_COLORS.items())]
+    lines += [f"- robot: {robot_note}", "", f"Colours: {e.COLOR_KEY}."]
     lines += [f"- note: {n}" for n in data.notes]
     return "\n".join(lines)
 

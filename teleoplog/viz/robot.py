@@ -90,11 +90,6 @@ class RobotScene:
             self._geometry = stream.drop(
                 content=f"{self.entity}/collision_geometries/**").to_chunks()
 
-    def mesh_count(self) -> int:
-        """How many visual geometries the scene logs."""
-        return sum(1 for chunk in self._geometry if "/visual_geometries/" in chunk.entity_path
-                   and not chunk.is_empty and "Asset3D" in str(chunk.to_record_batch().schema))
-
     def log_model(self, recording: rr.RecordingStream, animated: set[str]) -> None:
         """Meshes (static) and the transforms of the joints that are not animated."""
         rr.send_chunks(self._geometry, recording=recording)
