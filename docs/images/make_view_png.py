@@ -6,8 +6,10 @@ Run from the repository root:
     python docs/images/make_view_png.py --replay OUT.mcap --time 6.5
 
 Without ``--replay`` it trains a ProMP model on sample_logs/multiple-tasks/train, replays
-the test motion pick_low/0 at the paper's 1.5 s round trip with the whole-body IK, and
-writes its recording with :func:`teleoplog.viz.write_rrd`. The real Rerun viewer (the one
+the test motion pick_low/0 at the paper's 1.5 s round trip with the whole-body IK on the
+simulated robot side (MuJoCo, with its head and third-person cameras; ``--robot-side
+kinematic`` for the IK alone), and writes its recording with
+:func:`teleoplog.viz.write_rrd`. The real Rerun viewer (the one
 rerun-sdk ships) then runs headless (``ViewerClient.spawn(headless=True)``), opens the
 recording with its default blueprint, moves the time cursor and saves a screenshot.
 Headless rendering needs a Vulkan adapter: a GPU, or Mesa's software one (lavapipe,
@@ -31,7 +33,7 @@ from teleoplog.viz.recording import viewer_executable, write_rrd  # noqa: E402
 SAMPLES = ROOT / "sample_logs" / "multiple-tasks"
 
 
-def make_replay(folder: Path) -> Path:
+def make_replay(folder: Path, robot_side: str) -> Path:
     """A compensated replay of one test motion (ProMP predictor, IK)."""
     from teleoplog.data.demo_logs import load_demonstrations
     from teleoplog.promp.training import train_model
@@ -41,7 +43,8 @@ def make_replay(folder: Path) -> Path:
     model = folder / "model.npz"
     train_model(load_demonstrations(sorted((SAMPLES / "train").glob("*/*.mcap")))).save(model)
     out = folder / "pick_low_0.mcap"
-    replay_log(SAMPLES / "test" / "pick_low" / "0.mcap", out, model, ReplayConfig())
+    replay_log(SAMPLES / "test" / "pick_low" / "0.mcap", out, model,
+               ReplayConfig(robot_side=robot_side))
     return out
 
 
@@ -82,10 +85,11 @@ def main() -> None:
     parser.add_argument("--replay", type=Path, help="an existing replay output to show")
     parser.add_argument("--time", type=float, help="seconds since the first tick "
                         "(default: the middle of the first prescient stretch)")
+    parser.add_argument("--robot-side", choices=("simulated", "kinematic"), default="simulated")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "images" / "view.png")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        replay = args.replay or make_replay(Path(folder))
+        replay = args.replay or make_replay(Path(folder), args.robot_side)
         rrd = write_rrd(replay, Path(folder) / "view.rrd")
         at_s = args.time if args.time is not None else prescient_middle_s(replay)
         screenshot(rrd, args.out, at_s)

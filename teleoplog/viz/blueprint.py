@@ -61,6 +61,11 @@ def _channel_tabs(channels: Sequence[str]) -> list[rrb.Container]:
     return tabs
 
 
+def _camera_title(path: str) -> str:
+    side, name = path.removeprefix(e.CAMERAS + "/").split("/", 1)
+    return f"{name} ({'as captured' if side == 'robot' else 'as the operator sees it'})"
+
+
 def build_blueprint(channels: Sequence[str], cameras: Sequence[str] = ()) -> rrb.Blueprint:
     """The default layout; ``cameras`` are the camera entities to show under the 3D view."""
     scene = rrb.Spatial3DView(
@@ -70,8 +75,9 @@ def build_blueprint(channels: Sequence[str], cameras: Sequence[str] = ()) -> rrb
     )
     left: rrb.Container | rrb.View = scene
     if cameras:
-        views = [rrb.Spatial2DView(origin=c, name=c.rsplit("/", 1)[-1]) for c in cameras]
-        left = rrb.Vertical(scene, rrb.Horizontal(*views), row_shares=[3, 1])
+        views = [rrb.Spatial2DView(origin=c, name=_camera_title(c)) for c in cameras]
+        left = rrb.Vertical(scene, rrb.Grid(*views, grid_columns=min(len(views), 2)),
+                            row_shares=[3, 2 if len(views) > 2 else 1])
     predictor_tabs = rrb.Tabs(
         rrb.TimeSeriesView(origin=p.BETA, name="beta per channel (S28)", plot_legend=NO_LEGEND),
         rrb.TimeSeriesView(origin=p.ALPHA, name="alpha (S18)"),

@@ -1,4 +1,5 @@
-"""Camera frames of a replay (/robot/camera/<name>/compressed) as encoded images."""
+"""Camera frames of a replay as encoded images: the robot's (at capture time) and the
+operator's view of them (at display time, after the backward delay and jitter buffer, S7)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ def media_type(image_format: str) -> str:
 
 def camera_path(camera: CameraStream) -> str:
     """The entity of one camera's frames."""
-    return f"{e.CAMERAS}/{camera.name}"
+    return f"{e.CAMERAS}/{camera.side}/{camera.name}"
 
 
 def log_camera(recording: rr.RecordingStream, camera: CameraStream, time: Timebase) -> None:

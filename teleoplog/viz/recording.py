@@ -124,7 +124,8 @@ def log_replay(recording: rr.RecordingStream, data: ReplayData,
         log_camera(recording, camera, time)
     recording.log(e.NOTES, rr.TextDocument(_summary_markdown(data, robot_note),
                                            media_type=rr.MediaType.MARKDOWN), static=True)
-    return ViewResult(Path(), len(data.tick_ns), drawn, tuple(c.name for c in data.cameras),
+    return ViewResult(Path(), len(data.tick_ns), drawn,
+                      tuple(f"{c.side}/{c.name}" for c in data.cameras),
                       data.notes + (() if drawn else (f"robot {robot_note}",)))
 
 

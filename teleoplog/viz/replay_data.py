@@ -53,10 +53,16 @@ class PredictorTrace:
     """S17 distance to each task, [T, K] (NaN where not computed)."""
 
 
+CAMERA_SIDES: dict[str, str] = {"robot": tp.CAMERA_PREFIX, "operator": tp.OPERATOR_CAMERA_PREFIX}
+"""Camera topics by side: frames at capture (robot) and as the operator sees them (S7)."""
+
+
 @dataclass(frozen=True)
 class CameraStream:
-    """One /robot/camera/<name>/compressed topic."""
+    """One ``/robot/camera/<name>/compressed`` or ``/operator/camera/<name>/compressed`` topic."""
 
+    side: str
+    """``robot`` (stamp = capture time) or ``operator`` (stamp = display time)."""
     name: str
     stamps_ns: np.ndarray
     formats: tuple[str, ...]
@@ -136,20 +142,20 @@ def _read_packets(reader: LogReader) -> tuple[np.ndarray, np.ndarray]:
 
 def _read_cameras(reader: LogReader) -> tuple[CameraStream, ...]:
     cameras = []
-    prefix = tp.CAMERA_PREFIX + "/"
-    for topic in reader.topics():
-        if not (topic.startswith(prefix) and topic.endswith("/compressed")):
-            continue
-        name = topic[len(prefix):-len("/compressed")].strip("/") or "camera"
-        _, payloads = reader.raw(topic)
-        stamps, formats, frames = [], [], []
-        for payload in payloads:
-            msg = reader.decode(topic, payload)
-            stamps.append(stamp_to_ns(msg.header.stamp))
-            formats.append(str(msg.format))
-            frames.append(bytes(np.asarray(msg.data, dtype=np.uint8)))
-        cameras.append(CameraStream(name, np.array(stamps, dtype=np.int64), tuple(formats),
-                                    tuple(frames)))
+    for side, prefix in CAMERA_SIDES.items():
+        for topic in reader.topics():
+            if not (topic.startswith(prefix + "/") and topic.endswith("/compressed")):
+                continue
+            name = topic[len(prefix) + 1:-len("/compressed")].strip("/") or "camera"
+            _, payloads = reader.raw(topic)
+            stamps, formats, frames = [], [], []
+            for payload in payloads:
+                msg = reader.decode(topic, payload)
+                stamps.append(stamp_to_ns(msg.header.stamp))
+                formats.append(str(msg.format))
+                frames.append(bytes(np.asarray(msg.data, dtype=np.uint8)))
+            cameras.append(CameraStream(side, name, np.array(stamps, dtype=np.int64),
+                                        tuple(formats), tuple(frames)))
     return tuple(cameras)
 
 

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from teleoplog_cli.main import cli
 
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
+from teleoplog_cli.main import cli
 
 
 def _run(*args: str, env: dict | None = None):
@@ -72,16 +72,24 @@ def test_camera_frames_become_encoded_images(tmp_path, replay_noik, read_rrd):
             stamp = 1_000_000_000 + k * 500_000_000
             writer.write("/robot/camera/front/compressed", t.COMPRESSED_IMAGE,
                          m.compressed_image(stamp, frame, "png"), stamp)
+            if k:  # the operator sees the later frames, 0.75 s later (S7)
+                shown = stamp + 750_000_000
+                writer.write("/operator/camera/front/compressed", t.COMPRESSED_IMAGE,
+                             m.compressed_image(shown, frame, "png"), shown)
     result = _run(str(source))
     assert result.exit_code == 0, result.output
-    assert "cameras: front" in result.output
+    assert "cameras: robot/front, operator/front" in result.output
     recording = read_rrd(tmp_path / "with_camera.rrd")
-    times, blobs = recording.temporal("/cameras/front", "EncodedImage:blob")
+    times, blobs = recording.temporal("/cameras/robot/front", "EncodedImage:blob")
     assert [bytes(b[0]) for b in blobs] == frames
     origin = reader.columns("/predictor/state").stamps_ns[0]
     np.testing.assert_array_equal(times, 1_000_000_000 + 500_000_000 * np.arange(3) - origin)
-    _, types = recording.temporal("/cameras/front", "EncodedImage:media_type")
+    _, types = recording.temporal("/cameras/robot/front", "EncodedImage:media_type")
     assert {x[0] for x in types} == {"image/png"}
+    times, blobs = recording.temporal("/cameras/operator/front", "EncodedImage:blob")
+    assert [bytes(b[0]) for b in blobs] == frames[1:]
+    np.testing.assert_array_equal(
+        times, 1_750_000_000 + 500_000_000 * np.arange(1, 3) - origin)
 
 
 @pytest.mark.parametrize("make, message", [
