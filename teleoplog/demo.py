@@ -17,6 +17,7 @@ from teleoplog.replay.api import replay_job
 from teleoplog.replay.config import ReplayConfig
 
 DEMO_DATASET = "multiple-tasks"
+DEMO_RECORDING_TASK = "pick_low"
 DEMO_ONSET_SPEED = 0.02
 """m/s: the sample logs' resting hands stay below 1.2 cm/s, so motions are detected from
 2 cm/s on (the library's default, 5 cm/s, suits noisier recordings)."""
@@ -44,6 +45,7 @@ class DemoResult:
 
     model: Path
     table: dict[str, dict[str, Any]]
+    recording: Path | None = None
     results: dict[str, list[JobResult]] = field(default_factory=dict)
     recognised: int = 0
     motions: int = 0
@@ -91,4 +93,16 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
     truth = [r.job.source.parent.name for r in results["compensated"]]
     recognised = sum(1 for s, task in zip(compensated, truth, strict=True) if s["task"] == task)
     (out / "table_s2.json").write_text(json.dumps(table, indent=2))
-    return DemoResult(model, table, results, recognised, len(compensated))
+    if on_stage:
+        on_stage("writing the Rerun recording of one compensated motion", 0)
+    recording = write_demo_recording(results["compensated"], out)
+    return DemoResult(model, table, recording, results, recognised, len(compensated))
+
+
+def write_demo_recording(results: list[JobResult], out: Path) -> Path:
+    """A Rerun recording of the first compensated bottle-reaching motion (or the first)."""
+    from teleoplog.viz import write_rrd
+
+    chosen = next((r for r in results if r.job.source.parent.name == DEMO_RECORDING_TASK),
+                  results[0])
+    return write_rrd(chosen.job.target, out / "demo.rrd")

@@ -157,6 +157,7 @@ def demo(out: Path, workers: int, seed: int) -> None:
                                "(mean round trip 1.5 s, 41 test motions)"))
     click.echo(f"task recognised in {result.recognised}/{result.motions} test motions; "
                f"outputs in {out}/")
+    click.echo(f"open the Rerun recording of one motion: rerun {result.recording}")
 
 
 COMMANDS = [replay, batch, demo]
