@@ -52,6 +52,12 @@ RECEIVE_BUFFER_BYTES = 1 << 20
 the recorder flushes; 1 MiB holds minutes of a 100 Hz stream."""
 
 
+DRAIN_POLL_S = 0.02
+"""On stop, datagrams already queued are read until the socket stays empty this long..."""
+DRAIN_MAX_S = 0.5
+"""...or for at most this long (a sender that keeps flooding does not hold the stop)."""
+
+
 @dataclass
 class RecorderStats:
     """Counts of one recording."""
@@ -167,9 +173,15 @@ class UdpRecorder:
         buffer = bytearray(MAX_DATAGRAM_BYTES + 1)
         reader = DatagramReader(self._sock)
         stats.kernel_stamps = reader.kernel_stamps
-        while not self._stop.is_set():
+        drain_until = None
+        while True:
             now = time.monotonic()
-            if deadline is not None and now >= deadline:
+            ending = self._stop.is_set() or (deadline is not None and now >= deadline)
+            if ending and drain_until is None:
+                # What already sits in the socket buffer arrived before the end: keep it.
+                drain_until = now + DRAIN_MAX_S
+                self._sock.settimeout(DRAIN_POLL_S)
+            if drain_until is not None and now >= drain_until:
                 break
             if next_flush is not None and now >= next_flush:
                 writer.flush()
@@ -178,6 +190,8 @@ class UdpRecorder:
             try:
                 size, receive_ns = reader.read(buffer)
             except TimeoutError:
+                if drain_until is not None:
+                    break
                 continue
             except OSError:
                 if self._stop.is_set():
