@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from teleoplog.errors import ConfigError
 from teleoplog.net.backward import BackwardChannel
@@ -219,8 +220,9 @@ def _finish(record: dict, ticks: np.ndarray, tau_b: np.ndarray) -> TickRecord:
     frames: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     if record["frames"] and record["frames"][0]:
         for name in record["frames"][0]:
-            frames[name] = (np.array([f[name][0] for f in record["frames"]]),
-                            np.array([f[name][1] for f in record["frames"]]))
+            matrices = np.array([f[name] for f in record["frames"]])
+            quaternions = Rotation.from_matrix(matrices[:, :3, :3]).as_quat()  # x y z w
+            frames[name] = (matrices[:, :3, 3].copy(), quaternions)
     joints = np.array(record["joints"]) if record["joints"] else None
     return TickRecord(
         tick_ns=ticks, delayed=record["delayed"], predicted=record["predicted"],

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 FRAME_NAMES = ("root_link", "r_hand", "l_hand", "head", "l_sole", "r_sole")
+SETTLED_RAD = 1e-6
+"""The settling before a replay stops once no joint moves more than this in a tick."""
 
 
 @dataclass
@@ -24,12 +26,24 @@ class RobotTick:
     """float64[C] the reference channels as achieved (what the operator will see)."""
     joint_names: tuple[str, ...] = ()
     joint_positions: np.ndarray | None = None
-    frames: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    frames: dict[str, np.ndarray] = field(default_factory=dict)
+    """World poses of FRAME_NAMES as 4x4 homogeneous matrices (converted once, after the
+    loop, into positions and quaternions)."""
     relaxed: tuple[str, ...] = ()
     fallen: bool = False
     contact_forces: tuple[float, float] = (0.0, 0.0)
     images: list[tuple[str, bytes, str]] = field(default_factory=list)
     """Camera frames taken this tick: (camera, encoded bytes, "jpeg" or "png")."""
+
+
+def pose_matrix(pose_xyz_xyzw: np.ndarray) -> np.ndarray:
+    """4x4 homogeneous matrix of a pose (x y z qx qy qz qw)."""
+    from scipy.spatial.transform import Rotation
+
+    matrix = np.eye(4)
+    matrix[:3, :3] = Rotation.from_quat(pose_xyz_xyzw[3:]).as_matrix()
+    matrix[:3, 3] = pose_xyz_xyzw[:3]
+    return matrix
 
 
 class ReferenceRobot:
@@ -59,22 +73,30 @@ class KinematicRobot:
         self.channels = tuple(channels)
         self.robot = RobotModel(model_name)
         self.ik = WholeBodyIK(self.robot)
+        self._achieved_index: np.ndarray | None = None
 
     def _tick(self, result) -> RobotTick:
+        if self._achieved_index is None:
+            self._achieved_index = np.array([result.channels.index(c) for c in self.channels])
         return RobotTick(
-            achieved=result.achieved_on(self.channels),
-            joint_names=tuple(result.joint_names),
+            achieved=result.achieved[self._achieved_index],
+            joint_names=result.joint_names,
             joint_positions=np.array(result.joint_positions),
-            frames={k: v for k, v in result.frames.items() if k in FRAME_NAMES},
+            frames={name: placement.homogeneous for name, placement in
+                    zip(result.frame_names, result.frame_placements, strict=True)
+                    if name in FRAME_NAMES},
             relaxed=tuple(result.relaxed),
         )
 
     def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
         self.ik.reset()
-        result = None
+        result, previous = None, None
         for _ in range(self.SETTLE_TICKS):
             result = self.ik.step(initial_reference, self.channels,
                                   np.zeros_like(initial_reference))
+            if previous is not None and np.max(np.abs(result.q - previous)) < SETTLED_RAD:
+                break
+            previous = result.q.copy()
         self._settled_q = np.array(self.ik.q)
         self.ik.reset(self._settled_q)
         return self._tick(result)
@@ -131,9 +153,9 @@ class SimulatedRobot(KinematicRobot):
         tick.fallen = bool(state.fallen)
         tick.contact_forces = state.foot_normal_forces
         if state.frame_poses is not None:
-            tick.frames = {name: (pose[:3].copy(), pose[3:].copy())
-                           for name, pose in zip(state.frame_names, state.frame_poses,
-                                                 strict=True) if name in FRAME_NAMES}
+            tick.frames = {name: pose_matrix(pose) for name, pose in
+                           zip(state.frame_names, state.frame_poses, strict=True)
+                           if name in FRAME_NAMES}
         return tick
 
     def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
