@@ -91,6 +91,8 @@ class LogWriter:
         self.path = Path(path)
         self.partial = partial_path(self.path)
         self.keep_partial = keep_partial
+        if self.path.is_dir():
+            raise ConfigError(f"the output {self.path} is a folder; give a file name")
         check_not_an_input(self.path, metadata)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._stream: IO[bytes] = open(self.partial, "wb")  # noqa: SIM115 - closed in close()
@@ -184,9 +186,14 @@ class LogWriter:
             self._stream.flush()
             os.fsync(self._stream.fileno())  # the bytes are on disk before the name says so
             self._stream.close()
-            os.replace(self.partial, self.path)
-            _fsync_directory(self.path.parent)
             self._closed = True
+            try:
+                os.replace(self.partial, self.path)
+            except OSError:
+                if not self.keep_partial:
+                    self.partial.unlink(missing_ok=True)
+                raise
+            _fsync_directory(self.path.parent)
         return self.path
 
     def abort(self) -> None:

@@ -154,6 +154,10 @@ CASES: list[tuple[str, list[str], str]] = [
                                      "{log:not_mcap}"], "not an MCAP file"),
     ("replay-output-over-input", ["replay", "{log:good}", "--model", "{model:good}",
                                   "--no-ik", "--out", "{log:good}"], "would replace its input"),
+    ("replay-output-is-a-folder", ["replay", "{log:good}", "--model", "{model:good}",
+                                   "--no-ik", "--out", "{file:empty_dir}"], "is a folder"),
+    ("track-output-is-a-folder", ["track", "{log:good}", "--out", "{file:empty_dir}"],
+     "is a folder"),
     ("replay-unknown-predictor", ["replay", "{log:good}", *REPLAY, "--predictor", "oracle"],
      "Invalid value"),
     # batch replay
