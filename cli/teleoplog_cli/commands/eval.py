@@ -1,0 +1,112 @@
+"""`teleoplog eval`: Tables S1 and S2, Fig. S7/S8 and the delay sweep on test logs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
+
+
+@click.command("eval")
+@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--model", type=click.Path(path_type=Path), required=True,
+              help="The ProMP model (`teleoplog train`) of the predictor.")
+@click.option("--json", "fmt", flag_value="json", help="Print the report as JSON.")
+@click.option("--markdown", "fmt", flag_value="markdown", help="Print Markdown tables.")
+@click.option("--csv", "fmt", flag_value="csv", help="Print one CSV row per table cell.")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="Folder for report.json/.md/.csv, the figures (PNG), the Table S2 "
+                   "replays and the LSTM cache.")
+@click.option("--forward-delay", default=PAPER_FORWARD_DELAY, show_default=True,
+              help="Forward delay model of the Table S2 replays (as `replay`).")
+@click.option("--backward-delay", "backward_delay_s", type=float,
+              default=PAPER_BACKWARD_DELAY_S, show_default=True,
+              help="Backward delay tau_b in s of the Table S2 replays.")
+@click.option("--no-ik", is_flag=True, help="Replays skip the whole-body IK (faster).")
+@click.option("--workers", type=int, default=1, show_default=True,
+              help="Parallel replay processes.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Network seed.")
+@click.option("--limit", type=int, default=None,
+              help="Evaluate at most N test motions (taken in turn from each task).")
+@click.option("--group-by", "grouping", type=click.Choice(["scenario", "task", "none"]),
+              default="scenario", show_default=True, help="Rows of the tables.")
+@click.option("--skip", "skipped", multiple=True, type=click.Choice(["s1", "s2", "ahead"]),
+              help="Leave a part out (repeatable).")
+@click.option("--horizons", default="1,2", show_default=True,
+              help="Prediction horizons of Fig. S7/S8, in s.")
+@click.option("--train", "train_paths", multiple=True, type=click.Path(path_type=Path),
+              help="LSTM training logs [default: the model's training files].")
+@click.option("--no-lstm", is_flag=True, help="Leave the LSTM baseline out.")
+@click.option("--lstm-epochs", type=int, default=100, show_default=True)
+@click.option("--lstm-seeds", type=int, default=10, show_default=True)
+@click.option("--sweep", default=None,
+              help="Delay sweep over mean round trips START:STOP:STEP in s (e.g. "
+                   "0.2:4.0:0.2); --no-ik and --sweep-limit recommended.")
+@click.option("--sweep-limit", type=int, default=None,
+              help="Motions in the sweep [default: --limit].")
+def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Path | None,
+                 forward_delay: str, backward_delay_s: float, no_ik: bool, workers: int,
+                 seed: int, limit: int | None, grouping: str, skipped: tuple[str, ...],
+                 horizons: str, train_paths: tuple[Path, ...], no_lstm: bool,
+                 lstm_epochs: int, lstm_seeds: int, sweep: str | None,
+                 sweep_limit: int | None) -> None:
+    """Evaluate MODEL's predictions on test LOGS or folders: Table S1 (error after observing
+    part of a motion), Table S2 (feedback error with and without compensation), Fig. S7/S8
+    (point predicted 1 s / 2 s ahead: ProMP, LSTM, constant velocity, delayed) and an
+    optional delay sweep."""
+    from teleoplog.analysis.ahead import AheadConfig
+    from teleoplog.analysis.evaluation import PARTS, EvalConfig, run_evaluation, write_report
+    from teleoplog.analysis.feedback import parse_sweep
+    from teleoplog.analysis.lstm import LSTMConfig
+    from teleoplog.errors import ConfigError
+    from teleoplog.replay.config import ReplayConfig
+
+    try:
+        horizon_values = tuple(float(h) for h in horizons.split(",") if h.strip())
+    except ValueError:
+        raise ConfigError(f"bad --horizons {horizons!r}: use e.g. 1,2") from None
+    config = EvalConfig(
+        replay=ReplayConfig(forward_delay=forward_delay, backward_delay_s=backward_delay_s,
+                            ik=not no_ik, seed=seed),
+        grouping=grouping, limit=limit, workers=workers,
+        parts=tuple(p for p in PARTS if p not in skipped),
+        ahead=AheadConfig(horizons_s=horizon_values),
+        lstm=None if no_lstm else LSTMConfig(epochs=lstm_epochs, n_seeds=lstm_seeds),
+        sweep_s=parse_sweep(sweep) if sweep else (), sweep_limit=sweep_limit)
+    stderr = click.get_text_stream("stderr")
+    bar: dict = {}
+
+    def finish() -> None:
+        if "bar" in bar:
+            bar.pop("bar").render_finish()
+
+    def on_stage(label: str, total: int) -> None:
+        finish()
+        click.echo(label, err=True)
+        if total:
+            bar["bar"] = click.progressbar(length=total, file=stderr)
+
+    def tick() -> None:
+        if "bar" in bar:
+            bar["bar"].update(1)
+
+    report = run_evaluation(paths, model, config, out_dir=out, train_paths=train_paths or None,
+                            on_stage=on_stage, tick=tick)
+    finish()
+    if out is not None:
+        for path in write_report(report, out):
+            click.echo(f"wrote {path}", err=True)
+    if fmt == "json":
+        click.echo(json.dumps(report.to_json(), indent=1))
+    elif fmt == "markdown":
+        click.echo(report.format_markdown(), nl=False)
+    elif fmt == "csv":
+        click.echo(report.format_csv(), nl=False)
+    else:
+        click.echo(report.format_text(), nl=False)
+
+
+COMMANDS = [eval_command]
