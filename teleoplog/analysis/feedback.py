@@ -107,6 +107,9 @@ def parse_sweep(spec: str) -> tuple[float, ...]:
             if not step > 0 or stop < start:
                 raise ConfigError(f"bad --sweep {spec!r}: need START <= STOP and STEP > 0")
             count = int(np.floor((stop - start) / step + 1e-9)) + 1
+            if count > MAX_SWEEP_POINTS:
+                raise ConfigError(f"--sweep {spec!r} has {count} points (at most "
+                                  f"{MAX_SWEEP_POINTS})")
             values = [round(start + i * step, 9) for i in range(count)]
         else:
             values = [float(p) for p in text.split(",") if p.strip()]

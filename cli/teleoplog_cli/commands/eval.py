@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import click
@@ -76,7 +77,7 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         ahead=AheadConfig(horizons_s=horizon_values),
         lstm=None if no_lstm else LSTMConfig(epochs=lstm_epochs, n_seeds=lstm_seeds),
         sweep_s=parse_sweep(sweep) if sweep else (), sweep_limit=sweep_limit)
-    stderr = click.get_text_stream("stderr")
+    stderr = sys.stderr
     bar: dict = {}
 
     def finish() -> None:

@@ -1,0 +1,110 @@
+"""`teleoplog eval` end to end on a subset of the sample Multiple Tasks test set."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from teleoplog.analysis.lstm import torch_available
+from teleoplog.analysis.plots import plotting_available
+from teleoplog_cli.main import cli
+
+
+@pytest.fixture(scope="module")
+def evaluated(trained_models, sample_logs, tmp_path_factory):
+    out = tmp_path_factory.mktemp("eval_out")
+    lstm = (["--lstm-epochs", "2", "--lstm-seeds", "1"] if torch_available() else ["--no-lstm"])
+    args = ["eval", str(sample_logs / "multiple-tasks" / "test"),
+            "--model", str(trained_models["multiple-tasks"]),
+            "--train", str(sample_logs / "multiple-tasks" / "train"),
+            "--limit", "9", "--no-ik", "--workers", "2", "--sweep", "0.5:1.5:1.0",
+            "--sweep-limit", "2", "--out", str(out), *lstm]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 0, result.output
+    return result.stdout, out
+
+
+def test_prints_both_tables_and_the_predictions_ahead(evaluated):
+    text, _ = evaluated
+    for title in ("Table S1 (bottle_reaching)", "Table S1 (box_handling)",
+                  "Table S2 (bottle_reaching)", "Table S2 (all)", "1s ahead", "2s ahead",
+                  "Mann-Whitney", "Delay sweep"):
+        assert title in text
+    assert "r_hand_x" in text and "1/2 motion" in text and "no compensation" in text
+
+
+def test_json_report_has_the_tables(evaluated, trained_models):
+    _, out = evaluated
+    report = json.loads((out / "report.json").read_text())
+    assert {"table_s1", "table_s2", "ahead", "config"} <= set(report)
+    assert report["motions"]["n"] == 9
+    s1 = report["table_s1"]["box_handling"]["r_hand_x"]
+    assert s1["unit"] == "m" and s1["half"]["n"] > 0 and s1["no_obs"]["mean"] > 0
+    s2 = report["table_s2"]["all"]["r_elbow"]
+    assert s2["compensation"]["n"] == 9 and s2["unit"] == "rad"
+    ahead = report["ahead"]["all"]["hands"]["1s"]
+    expected = {"promp", "constant_velocity", "delayed"} | ({"lstm"} if torch_available()
+                                                             else set())
+    assert set(ahead["methods"]) == expected
+    assert all(t["p_value"] is None or 0 <= t["p_value"] <= 1 for t in ahead["mann_whitney"])
+    assert report["config"]["model"]["path"] == str(trained_models["multiple-tasks"])
+    assert report["config"]["eval"]["replay"]["ik"] is False
+    assert [row["round_trip_s"] for row in report["sweep"]] == [0.5, 1.5]
+    if not torch_available():
+        assert any("PyTorch" in note for note in report["notes"])
+
+
+def test_markdown_and_csv_reports(evaluated):
+    _, out = evaluated
+    markdown = (out / "report.md").read_text()
+    assert "### Table S1 (box_handling)" in markdown and "| r_hand_x | cm |" in markdown
+    rows = list(csv.DictReader(io.StringIO((out / "report.csv").read_text())))
+    tables = {r["table"] for r in rows}
+    assert {"s1", "s2", "ahead", "ahead_test", "sweep"} <= tables
+    assert all(r["mean"] for r in rows if r["table"] == "s2")
+
+
+@pytest.mark.skipif(not plotting_available(), reason="matplotlib is not installed")
+def test_writes_the_boxplots_and_the_sweep_plot(evaluated):
+    _, out = evaluated
+    for name in ("ahead_1s.png", "ahead_2s.png", "sweep.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_the_table_s2_replays_are_written(evaluated):
+    _, out = evaluated
+    assert len(list((out / "replays" / "compensated").glob("*.mcap"))) == 9
+    assert len(list((out / "replays" / "delayed").glob("*.mcap"))) == 9
+
+
+def test_json_on_stdout(trained_models, sample_logs):
+    result = CliRunner().invoke(cli, [
+        "eval", str(sample_logs / "goals" / "test"), "--model", str(trained_models["goals"]),
+        "--json", "--skip", "s2", "--skip", "ahead", "--limit", "3"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert set(report["table_s1"]) == {"bottle_reaching"}
+    assert report["table_s2"] == {} and report["ahead"] == {}
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--sweep", "1:0:1"], "bad --sweep"),
+    (["--limit", "0"], "--limit"),
+    (["--horizons", "x"], "bad --horizons"),
+])
+def test_user_mistakes_are_one_line(trained_models, sample_logs, extra, message):
+    result = CliRunner().invoke(cli, ["eval", str(sample_logs / "goals" / "test"), "--model",
+                                      str(trained_models["goals"]), *extra])
+    assert result.exit_code == 2
+    assert message in result.output and "Traceback" not in result.output
+
+
+def test_a_missing_model_is_one_line(sample_logs, tmp_path):
+    result = CliRunner().invoke(cli, ["eval", str(sample_logs / "goals" / "test"), "--model",
+                                      str(tmp_path / "none.npz")])
+    assert result.exit_code == 2 and "model file not found" in result.output
