@@ -1,7 +1,8 @@
-import importlib.util
+from pathlib import Path
 
-import pytest
 from click.testing import CliRunner
+
+from teleoplog.promp import ProMPModel
 from teleoplog_cli.main import cli
 
 
@@ -16,12 +17,22 @@ def test_train_without_logs_is_a_usage_error(tmp_path):
     assert result.exit_code == 2
 
 
-@pytest.mark.skipif(importlib.util.find_spec("teleoplog.data") is not None,
-                    reason="the log layer is present")
-def test_train_without_the_log_layer_fails_with_one_line(tmp_path):
-    log = tmp_path / "demo.mcap"
-    log.write_bytes(b"")
-    result = CliRunner().invoke(cli, ["train", str(log), "--out", str(tmp_path / "m.npz")])
+SAMPLE_TRAIN = Path(__file__).resolve().parents[2] / "sample_logs" / "obstacles" / "train"
+
+
+
+def test_train_writes_a_model_from_a_folder_of_logs(tmp_path):
+    out = tmp_path / "model.npz"
+    result = CliRunner().invoke(cli, ["train", str(SAMPLE_TRAIN), "--out", str(out),
+                                      "--basis", "15"])
+    assert result.exit_code == 0, result.output
+    model = ProMPModel.load(out)
+    assert model.basis.n_basis == 15
+    assert len(model.training_files) == len(list(SAMPLE_TRAIN.rglob("*.mcap")))
+    assert "wrote" in result.output
+
+
+def test_train_on_an_empty_folder_is_a_one_line_error(tmp_path):
+    result = CliRunner().invoke(cli, ["train", str(tmp_path), "--out", str(tmp_path / "m")])
     assert result.exit_code == 2
-    assert "log layer" in result.output
-    assert not (tmp_path / "m.npz").exists()
+    assert "no .mcap log" in result.output
