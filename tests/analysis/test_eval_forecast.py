@@ -6,8 +6,12 @@ import numpy as np
 import pytest
 
 from teleoplog.analysis.forecast import ProMPForecaster
-from teleoplog.analysis.motions import BOTTLE_REACHING, BOX_HANDLING, load_test_motions, \
-    scenario_of
+from teleoplog.analysis.motions import (
+    BOTTLE_REACHING,
+    BOX_HANDLING,
+    load_test_motions,
+    scenario_of,
+)
 from teleoplog.analysis.portions import PORTIONS, portion_errors
 from teleoplog.analysis.tables import format_table_s1, markdown_table_s1, table_s1
 from teleoplog.errors import ConfigError
