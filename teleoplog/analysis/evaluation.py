@@ -175,7 +175,7 @@ class EvalReport:
             out += [f"### Prediction ahead, Fig. S7/S8 ({group})", "", _markdown_ahead(rows),
                     ""]
         if self.sweep:
-            out += ["### Delay sweep", "", _markdown_sweep(self.sweep), ""]
+            out += ["### Delay sweep", "", markdown_sweep(self.sweep), ""]
         out += [f"- note: {n}" for n in self.notes]
         out += [f"- figure: `{f}`" for f in self.figures]
         return "\n".join(out).rstrip() + "\n"
@@ -332,7 +332,7 @@ def _format_sweep(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _markdown_sweep(rows: Sequence[dict[str, Any]]) -> str:
+def markdown_sweep(rows: Sequence[dict[str, Any]]) -> str:
     lines = [f"{rows[0]['n_motions']} motions; hands in cm, postures in rad.", "",
              "| round trip (s) | hands, compensated | hands, delayed | ratio | "
              "postures, compensated | postures, delayed | ratio |",

@@ -108,3 +108,32 @@ def test_a_missing_model_is_one_line(sample_logs, tmp_path):
     result = CliRunner().invoke(cli, ["eval", str(sample_logs / "goals" / "test"), "--model",
                                       str(tmp_path / "none.npz")])
     assert result.exit_code == 2 and "model file not found" in result.output
+
+
+def test_results_page_is_generated_and_keeps_its_discussion(sample_logs, tmp_path):
+    from teleoplog.analysis.lstm import LSTMConfig
+    from teleoplog.analysis.results import (
+        DISCUSSION_END,
+        DISCUSSION_START,
+        ResultsConfig,
+        generate_results,
+    )
+
+    doc = tmp_path / "docs" / "results.md"
+    doc.parent.mkdir()
+    doc.write_text(f"old page\n{DISCUSSION_START}\nWhy they differ.\n{DISCUSSION_END}\n")
+    config = ResultsConfig(sample_logs, tmp_path / "work", workers=2, ik=False,
+                           lstm=LSTMConfig(epochs=1, n_seeds=1), sweep_s=(1.0,),
+                           sweep_limit=1, limit=3)
+    generate_results(doc, config)
+    text = doc.read_text()
+    assert "old page" not in text and "Why they differ." in text
+    for heading in ("## Table S1", "## Table S2", "## Fig. S7/S8", "## Delay sweep",
+                    "## Obstacles", "## Goals", "## Appendix"):
+        assert heading in text
+    assert "| r. hand x | cm |" in text and "3.76±0.91" in text and "1.02±0.31" in text
+    if plotting_available():
+        assert (doc.parent / "images" / "results" / "mt_ahead_1s.png").is_file()
+        assert "images/results/mt_sweep.png" in text
+    for dataset in ("multiple-tasks", "obstacles", "goals"):
+        assert json.loads((tmp_path / "work" / dataset / "report.json").read_text())["table_s1"]

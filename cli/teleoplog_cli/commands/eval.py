@@ -77,26 +77,10 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         ahead=AheadConfig(horizons_s=horizon_values),
         lstm=None if no_lstm else LSTMConfig(epochs=lstm_epochs, n_seeds=lstm_seeds),
         sweep_s=parse_sweep(sweep) if sweep else (), sweep_limit=sweep_limit)
-    stderr = sys.stderr
-    bar: dict = {}
-
-    def finish() -> None:
-        if "bar" in bar:
-            bar.pop("bar").render_finish()
-
-    def on_stage(label: str, total: int) -> None:
-        finish()
-        click.echo(label, err=True)
-        if total:
-            bar["bar"] = click.progressbar(length=total, file=stderr)
-
-    def tick() -> None:
-        if "bar" in bar:
-            bar["bar"].update(1)
-
+    progress = _Progress()
     report = run_evaluation(paths, model, config, out_dir=out, train_paths=train_paths or None,
-                            on_stage=on_stage, tick=tick)
-    finish()
+                            on_stage=progress.on_stage, tick=progress.tick)
+    progress.finish()
     if out is not None:
         for path in write_report(report, out):
             click.echo(f"wrote {path}", err=True)
@@ -110,4 +94,53 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         click.echo(report.format_text(), nl=False)
 
 
-COMMANDS = [eval_command]
+class _Progress:
+    """Stage lines and a progress bar on stderr."""
+
+    def __init__(self) -> None:
+        self.bar = None
+
+    def finish(self) -> None:
+        if self.bar is not None:
+            self.bar.render_finish()
+            self.bar = None
+
+    def on_stage(self, label: str, total: int) -> None:
+        self.finish()
+        click.echo(label, err=True)
+        if total:
+            self.bar = click.progressbar(length=total, file=sys.stderr)
+
+    def tick(self) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+
+
+@click.command("results")
+@click.option("--out", type=click.Path(path_type=Path), default=Path("docs/results.md"),
+              show_default=True, help="The Markdown page (its images go to images/results/ "
+                                      "beside it).")
+@click.option("--work", type=click.Path(path_type=Path), default=Path("results_work"),
+              show_default=True, help="Models, replays, reports and the LSTM cache.")
+@click.option("--sample-logs", type=click.Path(path_type=Path), default=None,
+              help="The sample datasets [default: the source tree's sample_logs/].")
+@click.option("--workers", type=int, default=2, show_default=True)
+@click.option("--quick", is_flag=True, help="A fast smoke version (few motions, short LSTM, "
+                                            "two sweep points, no IK).")
+def results_command(out: Path, work: Path, sample_logs: Path | None, workers: int,
+                    quick: bool) -> None:
+    """Evaluate the three sample datasets and write the results page (docs/results.md),
+    next to the paper's Tables S1 and S2 (about 15 minutes on 2 cores)."""
+    from teleoplog.analysis.results import ResultsConfig, generate_results
+    from teleoplog.demo import sample_logs_dir
+
+    logs = sample_logs or sample_logs_dir()
+    config = (ResultsConfig.quick(logs, work, workers) if quick
+              else ResultsConfig(logs, work, workers))
+    progress = _Progress()
+    path = generate_results(out, config, progress.on_stage, progress.tick)
+    progress.finish()
+    click.echo(f"wrote {path}")
+
+
+COMMANDS = [eval_command, results_command]

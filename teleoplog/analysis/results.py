@@ -1,0 +1,411 @@
+"""`teleoplog results`: docs/results.md, the evaluation of the sample datasets next to the
+paper's Tables S1 and S2.
+
+One call trains a model on each sample dataset's training split (Multiple Tasks, Obstacles,
+Goals), evaluates it on the test split (:func:`teleoplog.analysis.evaluation.run_evaluation`:
+Tables S1, S2, Fig. S7/S8 with the LSTM in the paper's setting on Multiple Tasks, and the
+delay sweep), and writes the Markdown page with the figures beside it. The hand-written
+discussion between the ``<!-- discussion -->`` markers of an existing page is kept.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplog import __version__
+from teleoplog.analysis.evaluation import (
+    EvalConfig,
+    EvalReport,
+    markdown_sweep,
+    run_evaluation,
+    write_report,
+)
+from teleoplog.analysis.feedback import parse_sweep
+from teleoplog.analysis.lstm import LSTMConfig
+from teleoplog.analysis.motions import BOTTLE_REACHING, BOX_HANDLING
+from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
+from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
+from teleoplog.promp.training import TrainConfig, train_model
+from teleoplog.replay.config import ReplayConfig
+
+DATASETS = ("multiple-tasks", "obstacles", "goals")
+DATASET_TITLES = {"multiple-tasks": "Multiple Tasks", "obstacles": "Obstacles",
+                  "goals": "Goals"}
+DISCUSSION_START = "<!-- discussion -->"
+DISCUSSION_END = "<!-- /discussion -->"
+RESULTS_COMMAND = "teleoplog results --out docs/results.md --workers 2"
+
+PAPER_CHANNELS = (
+    ("neck_yaw", "head yaw"), ("torso_pitch", "torso pitch"), ("torso_roll", "torso roll"),
+    ("torso_yaw", "torso yaw"), ("r_shoulder_yaw", "r. shoulder yaw"),
+    ("r_elbow", "r. elbow"), ("r_wrist_prosup", "r. wrist prosup."),
+    ("r_hand_x", "r. hand x"), ("r_hand_y", "r. hand y"), ("r_hand_z", "r. hand z"),
+    ("com_x", "com x"), ("com_y", "com y"), ("waist_z", "waist z"))
+"""The channels of the paper's tables, in its order, with its names."""
+
+
+def _cells(text: str) -> list[tuple[float, float]]:
+    return [tuple(float(x) for x in cell.split("±")) for cell in text.split()]
+
+
+def _paper_table(rows: dict[str, str]) -> dict[str, list[tuple[float, float]]]:
+    return {channel: _cells(text) for channel, text in rows.items()}
+
+
+PAPER_TABLE_S1 = {
+    BOX_HANDLING: _paper_table({
+        "neck_yaw": "0.112±0.049 0.080±0.028 0.045±0.012 0.012±0.009",
+        "torso_pitch": "0.155±0.064 0.120±0.046 0.054±0.030 0.018±0.008",
+        "torso_roll": "0.119±0.049 0.103±0.038 0.055±0.028 0.017±0.008",
+        "torso_yaw": "0.168±0.053 0.136±0.049 0.079±0.032 0.049±0.019",
+        "r_shoulder_yaw": "0.164±0.059 0.109±0.050 0.053±0.019 0.040±0.011",
+        "r_elbow": "0.169±0.072 0.146±0.038 0.097±0.032 0.033±0.010",
+        "r_wrist_prosup": "0.113±0.049 0.092±0.022 0.043±0.012 0.026±0.008",
+        "r_hand_x": "3.76±0.91 2.10±0.48 1.57±0.49 0.78±0.12",
+        "r_hand_y": "3.55±0.93 1.91±0.40 0.97±0.32 0.52±0.10",
+        "r_hand_z": "2.98±0.91 2.34±0.83 1.22±0.27 0.66±0.19",
+        "com_x": "2.40±0.76 0.98±0.26 0.57±0.21 0.23±0.14",
+        "com_y": "1.12±0.55 0.58±0.26 0.29±0.18 0.20±0.13",
+        "waist_z": "3.53±1.04 2.74±0.93 1.68±0.57 0.65±0.22"}),
+    BOTTLE_REACHING: _paper_table({
+        "neck_yaw": "0.083±0.038 0.040±0.015 0.023±0.011 0.010±0.008",
+        "torso_pitch": "0.103±0.056 0.061±0.022 0.044±0.015 0.019±0.008",
+        "torso_roll": "0.082±0.042 0.054±0.016 0.032±0.010 0.016±0.008",
+        "torso_yaw": "0.088±0.046 0.065±0.039 0.049±0.023 0.033±0.018",
+        "r_shoulder_yaw": "0.172±0.059 0.114±0.056 0.055±0.024 0.027±0.011",
+        "r_elbow": "0.220±0.083 0.097±0.032 0.065±0.017 0.034±0.011",
+        "r_wrist_prosup": "0.124±0.052 0.071±0.022 0.048±0.016 0.021±0.008",
+        "r_hand_x": "3.54±0.88 1.62±0.65 0.61±0.33 0.48±0.14",
+        "r_hand_y": "3.71±0.89 2.02±0.48 0.89±0.19 0.35±0.11",
+        "r_hand_z": "2.71±0.80 1.99±0.79 0.77±0.29 0.50±0.13",
+        "com_x": "0.78±0.53 0.39±0.22 0.29±0.12 0.12±0.10",
+        "com_y": "0.80±0.44 0.52±0.29 0.29±0.12 0.11±0.10",
+        "waist_z": "0.95±0.36 0.65±0.22 0.39±0.19 0.28±0.14"}),
+}
+"""Table S1 of the paper (Dataset Multiple Tasks): no obs, recognition, 1/4, 1/2 motion;
+rad for postures, cm for the Cartesian channels. The supplementary's text extraction
+prints the cm rows one line below their labels; we read the six value rows as r. hand x,
+y, z, com x, y and waist z, in that order."""
+
+PAPER_TABLE_S2 = {
+    BOX_HANDLING: _paper_table({
+        "neck_yaw": "0.024±0.011 0.035±0.012", "torso_pitch": "0.045±0.020 0.136±0.064",
+        "torso_roll": "0.022±0.011 0.089±0.038", "torso_yaw": "0.069±0.028 0.129±0.055",
+        "r_shoulder_yaw": "0.071±0.025 0.145±0.051", "r_elbow": "0.062±0.020 0.171±0.067",
+        "r_wrist_prosup": "0.025±0.007 0.077±0.033", "r_hand_x": "1.02±0.31 2.95±1.12",
+        "r_hand_y": "0.90±0.26 3.36±1.21", "r_hand_z": "0.96±0.30 2.96±0.75",
+        "com_x": "0.90±0.13 1.24±0.36", "com_y": "0.79±0.11 1.06±0.39",
+        "waist_z": "0.88±0.14 2.02±1.22"}),
+    BOTTLE_REACHING: _paper_table({
+        "neck_yaw": "0.013±0.007 0.021±0.011", "torso_pitch": "0.027±0.012 0.041±0.019",
+        "torso_roll": "0.015±0.008 0.020±0.010", "torso_yaw": "0.019±0.009 0.032±0.011",
+        "r_shoulder_yaw": "0.065±0.018 0.221±0.092", "r_elbow": "0.096±0.030 0.194±0.071",
+        "r_wrist_prosup": "0.054±0.012 0.091±0.041", "r_hand_x": "1.29±0.33 4.97±1.46",
+        "r_hand_y": "1.21±0.31 4.33±1.17", "r_hand_z": "1.11±0.25 4.15±1.13",
+        "com_x": "0.33±0.07 1.01±0.20", "com_y": "0.24±0.06 1.01±0.32",
+        "waist_z": "0.22±0.07 0.61±0.09"}),
+}
+"""Table S2 of the paper (mean round trip 1.5 s): compensation, no compensation."""
+
+
+@dataclass(frozen=True)
+class ResultsConfig:
+    """How docs/results.md is made. The defaults are the full setting (about 15 minutes
+    on 2 cores); ``quick`` settings (few motions, short LSTM, small sweep) test the page."""
+
+    sample_logs: Path
+    work: Path
+    workers: int = 2
+    ik: bool = True
+    lstm: LSTMConfig = field(default_factory=LSTMConfig)
+    sweep_s: tuple[float, ...] = field(default_factory=lambda: parse_sweep("0.2:4.0:0.2"))
+    sweep_limit: int | None = 18
+    limit: int | None = None
+
+    @classmethod
+    def quick(cls, sample_logs: Path, work: Path, workers: int = 2) -> ResultsConfig:
+        return cls(sample_logs, work, workers, ik=False, lstm=LSTMConfig(epochs=2, n_seeds=1),
+                   sweep_s=(0.5, 1.5), sweep_limit=2, limit=9)
+
+
+def source_commit(path: Path) -> str:
+    """The git commit of the source tree (with ``+changes`` if it differs), or unknown."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=path,
+                                capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no",
+                                "--", "teleoplog", "cli"], cwd=path, capture_output=True,
+                               text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("+changes" if dirty else "")
+
+
+def _evaluate(dataset: str, config: ResultsConfig, on_stage, tick) -> EvalReport:
+    folder = config.work / dataset
+    folder.mkdir(parents=True, exist_ok=True)
+    logs = config.sample_logs / dataset
+    model = folder / "model.npz"
+    train_model(load_demonstrations([logs / "train"]), TrainConfig()).save(model)
+    main = dataset == "multiple-tasks"
+    eval_config = EvalConfig(
+        replay=ReplayConfig(ik=config.ik), workers=config.workers, limit=config.limit,
+        lstm=config.lstm if main else None,
+        sweep_s=config.sweep_s if main else (), sweep_limit=config.sweep_limit)
+    if on_stage:
+        on_stage(f"== dataset {DATASET_TITLES[dataset]}", 0)
+    report = run_evaluation([logs / "test"], model, eval_config, out_dir=folder,
+                            train_paths=[logs / "train"], on_stage=on_stage, tick=tick)
+    write_report(report, folder)
+    return report
+
+
+def _segmentation_line(report: EvalReport) -> str:
+    """How much of each generated motion the onset detector finds (an honest caveat)."""
+    detected, generated, late = [], [], []
+    for motion in report.motions:
+        info = load_demonstration(motion.source).metadata
+        if "motion_duration_s" not in info or "onset_s" not in info:
+            continue
+        detected.append(motion.duration_s)
+        generated.append(float(info["motion_duration_s"]))
+        start = (motion.stamps_ns[motion.onset] - motion.stamps_ns[0]) / 1e9
+        late.append(start - float(info["onset_s"]))
+    if not detected:
+        return ""
+    return (f"the onset detector (end-effector speed > 0.05 m/s) finds motions of "
+            f"{np.mean(detected):.1f} s on average where the generator made "
+            f"{np.mean(generated):.1f} s, starting {np.mean(late):.2f} s after the "
+            f"generated onset")
+
+
+def _fmt(stats: dict[str, Any] | None, unit: str) -> str:
+    if not stats or stats.get("mean") is None:
+        return "-"
+    scale, digits = (100.0, 2) if unit == "m" else (1.0, 3)
+    return f"{stats['mean'] * scale:.{digits}f}±{stats['std'] * scale:.{digits}f}"
+
+
+def _paper(cell: tuple[float, float], unit: str) -> str:
+    digits = 2 if unit == "m" else 3
+    return f"{cell[0]:.{digits}f}±{cell[1]:.{digits}f}"
+
+
+def _side_by_side_s1(report: EvalReport, scenario: str) -> str:
+    table = report.table_s1.get(scenario)
+    if not table:
+        return "(no motion of this scenario)"
+    portions = list(TABLE_S1_PORTIONS)
+    head = " | ".join(f"{TABLE_S1_LABELS[p]} ours | paper" for p in portions)
+    lines = [f"| channel | unit | {head} |", "|---|---|" + "---|---|" * len(portions)]
+    for channel, label in PAPER_CHANNELS:
+        row = table[channel]
+        unit = "cm" if row["unit"] == "m" else "rad"
+        paper = PAPER_TABLE_S1[scenario][channel]
+        cells = [f"{_fmt(row.get(p), row['unit'])} | {_paper(paper[i], row['unit'])}"
+                 for i, p in enumerate(portions)]
+        lines.append(f"| {label} | {unit} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _side_by_side_s2(report: EvalReport, scenario: str) -> str:
+    table = report.table_s2.get(scenario)
+    if not table:
+        return "(no motion of this scenario)"
+    lines = ["| channel | unit | compensation ours | paper | no compensation ours | paper | "
+             "ratio ours | paper |", "|---|---|---|---|---|---|---|---|"]
+    for channel, label in PAPER_CHANNELS:
+        row = table[channel]
+        unit = "cm" if row["unit"] == "m" else "rad"
+        (pc, ps), (nc, ns) = PAPER_TABLE_S2[scenario][channel]
+        ratio = row.get("ratio")
+        ratio_text = f"{ratio:.2f}" if ratio is not None and np.isfinite(ratio) else "-"
+        lines.append(f"| {label} | {unit} | {_fmt(row['compensation'], row['unit'])} | "
+                     f"{_paper((pc, ps), row['unit'])} | "
+                     f"{_fmt(row['no_compensation'], row['unit'])} | "
+                     f"{_paper((nc, ns), row['unit'])} | {ratio_text} | {pc / nc:.2f} |")
+    return "\n".join(lines)
+
+
+def _hands_summary(report: EvalReport) -> str:
+    """Obstacles / Goals: the right hand's Table S1 and S2 in one small table."""
+    group = next(iter(report.table_s1), None)
+    if group is None:
+        return ""
+    s1, s2 = report.table_s1[group], report.table_s2.get(group, {})
+    lines = ["| channel | S1 no obs | S1 recognition | S1 1/4 | S1 1/2 | S2 compensation | "
+             "S2 no compensation |", "|---|---|---|---|---|---|---|"]
+    for channel in ("r_hand_x", "r_hand_y", "r_hand_z", "r_elbow", "torso_pitch"):
+        row = s1[channel]
+        cells = [_fmt(row.get(p), row["unit"]) for p in TABLE_S1_PORTIONS]
+        if channel in s2:
+            cells += [_fmt(s2[channel]["compensation"], row["unit"]),
+                      _fmt(s2[channel]["no_compensation"], row["unit"])]
+        else:
+            cells += ["-", "-"]
+        unit = "cm" if row["unit"] == "m" else "rad"
+        lines.append(f"| {channel} ({unit}) | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _ahead_line(report: EvalReport) -> list[str]:
+    lines = []
+    for horizon, cell in report.ahead.get("all", next(iter(report.ahead.values()), {})).get(
+            "hands", {}).items():
+        medians = ", ".join(f"{m} {s['median'] * 100:.2f} cm" for m, s in cell["methods"].items()
+                            if s["median"] is not None)
+        tests = "; ".join(f"{t['a']} vs {t['b']}: p = {t['p_value']:.1e}"
+                          for t in cell["mann_whitney"] if t["p_value"] is not None)
+        lines.append(f"- {horizon} ahead, all hand coordinates pooled: medians {medians}. "
+                     f"Mann-Whitney (two-sided): {tests}.")
+    return lines
+
+
+def _copy_figures(report: EvalReport, images: Path, prefix: str) -> dict[str, str]:
+    images.mkdir(parents=True, exist_ok=True)
+    copied = {}
+    for figure in report.figures:
+        source = Path(figure)
+        target = images / f"{prefix}_{source.name}"
+        shutil.copyfile(source, target)
+        copied[source.stem] = target.name
+    return copied
+
+
+def _kept_discussion(doc: Path) -> str:
+    if doc.is_file():
+        text = doc.read_text()
+        if DISCUSSION_START in text and DISCUSSION_END in text:
+            return text[text.index(DISCUSSION_START):text.index(DISCUSSION_END)
+                        + len(DISCUSSION_END)]
+    return (f"{DISCUSSION_START}\n(The discussion is written by hand after generating; "
+            f"regenerating keeps it.)\n{DISCUSSION_END}")
+
+
+def render_results(reports: dict[str, EvalReport], figures: dict[str, str], commit: str,
+                   config: ResultsConfig, discussion: str) -> str:
+    """The Markdown page."""
+    main = reports["multiple-tasks"]
+    lines = [
+        "# Results on the sample datasets",
+        "",
+        f"Generated by `{RESULTS_COMMAND}` at commit `{commit}` (teleoplog {__version__}); "
+        "the tables, figures and JSON reports come from that one command (the work folder "
+        "`results_work/` keeps the models, replays and `report.json` of each dataset). "
+        "Everything is deterministic: the same commit gives the same numbers.",
+        "",
+        "The data are the project's synthetic sample logs (`sample_logs/`, shaped like the "
+        "paper's datasets, Appendix II), not the paper's recorded human motions, so the "
+        "numbers are comparable in kind, not in value. Paper numbers are copied from the "
+        "supplementary material (Tables S1, S2).",
+        "",
+        "## Setting",
+        "",
+    ]
+    for dataset, report in reports.items():
+        counts = ", ".join(f"{task} {n}" for task, n in
+                           sorted(report.to_json()["motions"]["by_task"].items()))
+        line = f"- {DATASET_TITLES[dataset]}: {len(report.motions)} test motions ({counts})"
+        caveat = _segmentation_line(report)
+        lines.append(line + (f"; {caveat}." if caveat else "."))
+    replay = main.config["eval"]["replay"]
+    lines += [
+        f"- Table S2 replays: forward delay `{replay['forward_delay']}` (tau_f = 750 ms + "
+        f"N(0, 100 ms), S6), backward delay {replay['backward_delay_s']} s, whole-body IK "
+        f"{'on' if replay['ik'] else 'off'}, seed {replay['seed']}; predictor defaults "
+        "(`PredictorConfig`), model trained with `TrainConfig` defaults on the training split.",
+        f"- LSTM (Multiple Tasks only, as the paper): {config.lstm.n_seeds} seeds, "
+        f"{config.lstm.epochs} epochs, batches of {config.lstm.batch_size}, "
+        f"{config.lstm.hidden} hidden units, 10 Hz, relative inputs "
+        f"({'on' if config.lstm.relative else 'off'}).",
+        f"- Delay sweep: round trips {config.sweep_s[0]:g} to {config.sweep_s[-1]:g} s "
+        f"({len(config.sweep_s)} points) on {main.sweep[0]['n_motions'] if main.sweep else 0}"
+        " Multiple Tasks motions, whole-body IK off." if config.sweep_s else "- No sweep.",
+        "",
+        "## Table S1: prediction error after observing part of the motion (Multiple Tasks)",
+        "",
+        "RMS of the prediction against the rest of the motion, mean ± std over test motions "
+        "(cm or rad). `no obs`: the right task's mean; then the recognised task's ProMP "
+        "conditioned on the first second (`recognition`), on the first quarter and on the "
+        "first half of the motion.",
+        "",
+    ]
+    for scenario, title in ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING,
+                                                             "Bottle reaching")):
+        accuracy = main.recognition.get(scenario, {})
+        recognised = ", ".join(f"{TABLE_S1_LABELS[p]} {a['correct']}/{a['n']}"
+                               for p, a in accuracy.items())
+        lines += [f"### {title}", "", _side_by_side_s1(main, scenario), "",
+                  f"Task recognised correctly (ours): {recognised}.", ""]
+    lines += ["## Table S2: feedback error with and without compensation (Multiple Tasks)",
+              "", "RMS against the non-delayed trajectory of what the operator sees, mean ± "
+              "std over test motions, mean round trip 1.5 s. Ratio: compensated / delayed.",
+              ""]
+    for scenario, title in ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING,
+                                                             "Bottle reaching")):
+        lines += [f"### {title}", "", _side_by_side_s2(main, scenario), ""]
+    lines += ["## Fig. S7/S8: the point predicted 1 s and 2 s ahead (Multiple Tasks)", "",
+              "S30 error (mean absolute error over the trajectory) per hand coordinate and "
+              "test motion; the LSTM's seeds count as separate samples, as in the paper.", ""]
+    for key in ("ahead_1s", "ahead_2s"):
+        if key in figures:
+            lines += [f"![{key}](images/results/{figures[key]})", ""]
+    lines += _ahead_line(main) + [""]
+    if main.sweep:
+        lines += ["## Delay sweep (Multiple Tasks)", "",
+                  "Feedback RMS against the mean round-trip delay R (forward R/2 + N(0, 2/15 "
+                  "R/2), backward R/2), hands (mean over the six coordinates) and postures.",
+                  ""]
+        if "sweep" in figures:
+            lines += [f"![sweep](images/results/{figures['sweep']})", ""]
+        lines += [markdown_sweep(main.sweep), ""]
+    for dataset in ("obstacles", "goals"):
+        if dataset not in reports:
+            continue
+        report = reports[dataset]
+        lines += [f"## {DATASET_TITLES[dataset]}: following the operator's own way", "",
+                  "Tables S1 and S2 on a few channels (the paper shows these datasets in "
+                  "Fig. S3/S4 only): the error after half of the motion against following "
+                  "the learned mean (`no obs`).", "", _hands_summary(report), ""]
+        lines += _ahead_line(report) + [""]
+    lines += ["## Discussion", "", discussion, "",
+              "## Appendix: the full reports", "",
+              "Every channel, every group, as `teleoplog eval --markdown` prints them.", ""]
+    for dataset, report in reports.items():
+        body = report.format_markdown().replace("### ", "#### ")
+        body = "\n".join(line for line in body.splitlines() if not line.startswith("- figure"))
+        lines += [f"### {DATASET_TITLES[dataset]}", "", body, ""]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def generate_results(doc: Path, config: ResultsConfig,
+                     on_stage: Callable[[str, int], None] | None = None,
+                     tick: Callable[[], None] | None = None) -> Path:
+    """Evaluate the three sample datasets and write the page ``doc`` (and its images)."""
+    doc = Path(doc)
+    reports = {}
+    for dataset in DATASETS:
+        reports[dataset] = _evaluate(dataset, config, on_stage, tick)
+    figures = _copy_figures(reports["multiple-tasks"], doc.parent / "images" / "results",
+                            "mt")
+    commit = source_commit(Path(__file__).resolve().parents[2])
+    text = render_results(reports, figures, commit, config, _kept_discussion(doc))
+    doc.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{doc.name}.", dir=doc.parent)
+    try:
+        with os.fdopen(handle, "w") as stream:
+            stream.write(text)
+        os.replace(temporary, doc)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return doc
