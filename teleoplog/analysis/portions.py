@@ -52,14 +52,21 @@ def observed_span_s(portion: str, duration_s: float, recognition_window_s: float
 
 def portion_errors(motion: EvalMotion, forecaster: ProMPForecaster,
                    portions: Sequence[str] = PORTIONS) -> list[PortionError]:
-    """The Table S1 errors of one motion, one per portion."""
+    """The Table S1 errors of one motion, one per portion.
+
+    A motion of a task the model does not know has no ``no_obs`` entry (there is no right
+    task to follow) and is never recognised correctly.
+    """
     t_s, values = motion.segment()
     window_s = forecaster.config.recognition_window_ns / NS_PER_S
-    true_index = forecaster.task_index(motion.task)
+    known = motion.task in forecaster.model.task_names
     errors = []
     for portion in portions:
         span = observed_span_s(portion, motion.duration_s, window_s)
         if portion == "no_obs":
+            if not known:
+                continue
+            true_index = forecaster.task_index(motion.task)
             predicted = forecaster.prior(true_index, t_s)
             errors.append(PortionError(portion, 0.0, motion.task, True, 1.0,
                                        _rms(predicted, values)))

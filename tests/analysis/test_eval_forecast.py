@@ -112,3 +112,16 @@ def test_other_alpha_modes_forecast_too(multiple_tasks):
         errors = portion_errors(motions[0], forecaster)
         assert [e.portion for e in errors] == list(PORTIONS)
         assert all(np.all(np.isfinite(e.rms)) for e in errors)
+
+
+def test_a_task_the_model_does_not_know_has_no_mean_to_follow(sample_logs, multiple_tasks):
+    from teleoplog.data.demo_logs import load_demonstrations
+    from teleoplog.promp.training import train_model
+
+    train = sample_logs / "multiple-tasks" / "train"
+    model = train_model(load_demonstrations([train / "pick_low", train / "pick_mid"]))
+    _, motions = multiple_tasks
+    bottle = next(m for m in motions if m.task.startswith("reach"))
+    errors = portion_errors(bottle, ProMPForecaster(model))
+    assert "no_obs" not in [e.portion for e in errors]
+    assert errors and not any(e.correct for e in errors)
