@@ -38,7 +38,12 @@ from teleoplog.analysis.ahead import (
     ahead_table,
     horizon_key,
 )
-from teleoplog.analysis.feedback import grouped_table_s2, run_feedback_replays, run_sweep
+from teleoplog.analysis.feedback import (
+    grouped_table_s2,
+    replay_modes,
+    run_feedback_replays,
+    run_sweep,
+)
 from teleoplog.analysis.forecast import ProMPForecaster
 from teleoplog.analysis.lstm import LSTM_MISSING, LSTMConfig, torch_available, trained_lstm
 from teleoplog.analysis.motions import ALL, GROUPINGS, EvalMotion, load_test_motions
@@ -122,6 +127,7 @@ class EvalReport:
     table_s1: dict[str, Any] = field(default_factory=dict)
     recognition: dict[str, Any] = field(default_factory=dict)
     table_s2: dict[str, Any] = field(default_factory=dict)
+    replays: dict[str, Any] = field(default_factory=dict)
     ahead: dict[str, Any] = field(default_factory=dict)
     sweep: list[dict[str, Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
@@ -134,7 +140,8 @@ class EvalReport:
         for motion in self.motions:
             counts[motion.task] = counts.get(motion.task, 0) + 1
         return _finite({"table_s1": self.table_s1, "table_s2": self.table_s2, "ahead": self.ahead,
-                "config": self.config, "recognition": self.recognition, "sweep": self.sweep,
+                "config": self.config, "recognition": self.recognition, "replays": self.replays,
+                "sweep": self.sweep,
                 "motions": {"n": len(self.motions), "by_task": counts,
                             "sources": [str(m.source) for m in self.motions]},
                 "notes": self.notes, "figures": self.figures})
@@ -151,6 +158,7 @@ class EvalReport:
         for group, table in self.table_s2.items():
             out.append(format_table_s2(table, f"Table S2 ({group}): feedback RMS against the "
                                               f"non-delayed motion, {self._delay_label()}"))
+            out.append(replays_line(self.replays.get(group, {})))
             out.append("")
         for group, rows in self.ahead.items():
             out.append(_format_ahead(group, rows))
@@ -170,7 +178,8 @@ class EvalReport:
                     _recognition_line(self.recognition.get(group, {})), ""]
         for group, table in self.table_s2.items():
             out += [f"### Table S2 ({group}), {self._delay_label()}", "",
-                    markdown_table_s2(table), ""]
+                    markdown_table_s2(table), "", replays_line(self.replays.get(group, {})),
+                    ""]
         for group, rows in self.ahead.items():
             out += [f"### Prediction ahead, Fig. S7/S8 ({group})", "", _markdown_ahead(rows),
                     ""]
@@ -246,6 +255,15 @@ def _recognition_line(accuracy: dict[str, Any]) -> str:
         return ""
     parts = [f"{TABLE_S1_LABELS[p]} {a['correct']}/{a['n']}" for p, a in accuracy.items()]
     return "task recognised correctly: " + ", ".join(parts)
+
+
+def replays_line(replays: dict[str, Any]) -> str:
+    if not replays:
+        return ""
+    shares = ", ".join(f"{mode} {100 * share:.0f}%"
+                       for mode, share in replays["mode_share"].items())
+    return (f"compensated replays: ticks by predictor mode {shares}; main task right in "
+            f"{replays['task_correct']}/{replays['n']}")
 
 
 def _cm(stats: dict[str, Any], key: str, unit: str) -> str:
@@ -458,6 +476,7 @@ def run_evaluation(paths: Sequence[Path | str], model_path: Path, config: EvalCo
                                          config.workers, replays,
                                          on_result=(lambda r: tick()) if tick else None)
         report.table_s2 = grouped_table_s2(motions, summaries, model.channels, config.grouping)
+        report.replays = replay_modes(motions, summaries, config.grouping)
     if "ahead" in config.parts:
         _ahead(report, motions, model, forecaster, config, train_paths, out_dir, on_stage,
                tick)

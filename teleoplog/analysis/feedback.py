@@ -95,6 +95,27 @@ def grouped_table_s2(motions: Sequence[EvalMotion], summaries: Mapping[str, Sequ
     return table
 
 
+def replay_modes(motions: Sequence[EvalMotion], summaries: Mapping[str, Sequence[dict]],
+                 grouping: str) -> dict[str, dict[str, Any]]:
+    """How the compensated replays went, per group: the mean share of ticks in each
+    predictor mode and how often the replay's main task was the motion's own."""
+    groups: dict[str, list[int]] = {}
+    for index, motion in enumerate(motions):
+        groups.setdefault(motion.group(grouping), []).append(index)
+    if len(groups) > 1:
+        groups[ALL] = list(range(len(motions)))
+    table = {}
+    for name, indices in groups.items():
+        runs = [summaries["compensated"][i]["modes"] for i in indices]
+        names = sorted({mode for modes in runs for mode in modes})
+        share = {mode: float(np.mean([modes.get(mode, 0) / max(sum(modes.values()), 1)
+                                      for modes in runs])) for mode in names}
+        correct = sum(1 for i in indices
+                      if summaries["compensated"][i]["task"] == motions[i].task)
+        table[name] = {"mode_share": share, "task_correct": correct, "n": len(indices)}
+    return table
+
+
 def parse_sweep(spec: str) -> tuple[float, ...]:
     """Round trips in s from ``START:STOP:STEP`` (inclusive) or a comma-separated list."""
     text = spec.strip()

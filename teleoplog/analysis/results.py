@@ -26,6 +26,7 @@ from teleoplog.analysis.evaluation import (
     EvalConfig,
     EvalReport,
     markdown_sweep,
+    replays_line,
     run_evaluation,
     write_report,
 )
@@ -352,7 +353,8 @@ def render_results(reports: dict[str, EvalReport], figures: dict[str, str], comm
               ""]
     for scenario, title in ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING,
                                                              "Bottle reaching")):
-        lines += [f"### {title}", "", _side_by_side_s2(main, scenario), ""]
+        lines += [f"### {title}", "", _side_by_side_s2(main, scenario), "",
+                  replays_line(main.replays.get(scenario, {})) + ".", ""]
     lines += ["## Fig. S7/S8: the point predicted 1 s and 2 s ahead (Multiple Tasks)", "",
               "S30 error (mean absolute error over the trajectory) per hand coordinate and "
               "test motion; the LSTM's seeds count as separate samples, as in the paper.", ""]

@@ -46,6 +46,10 @@ def test_json_report_has_the_tables(evaluated, trained_models):
     assert s1["unit"] == "m" and s1["half"]["n"] > 0 and s1["no_obs"]["mean"] > 0
     s2 = report["table_s2"]["all"]["r_elbow"]
     assert s2["compensation"]["n"] == 9 and s2["unit"] == "rad"
+    replays = report["replays"]["all"]
+    assert replays["n"] == 9 and 0 <= replays["task_correct"] <= 9
+    assert abs(sum(replays["mode_share"].values()) - 1.0) < 1e-9
+    assert replays["mode_share"].get("prescient", 0) > 0
     ahead = report["ahead"]["all"]["hands"]["1s"]
     expected = {"promp", "constant_velocity", "delayed"} | ({"lstm"} if torch_available()
                                                              else set())
