@@ -120,7 +120,7 @@ PAPER_TABLE_S2 = {
 
 @dataclass(frozen=True)
 class ResultsConfig:
-    """How docs/results.md is made. The defaults are the full setting (about 15 minutes
+    """How docs/results.md is made. The defaults are the full setting (about 10 minutes
     on 2 cores); ``quick`` settings (few motions, short LSTM, small sweep) test the page."""
 
     sample_logs: Path

@@ -130,7 +130,7 @@ class _Progress:
 def results_command(out: Path, work: Path, sample_logs: Path | None, workers: int,
                     quick: bool) -> None:
     """Evaluate the three sample datasets and write the results page (docs/results.md),
-    next to the paper's Tables S1 and S2 (about 15 minutes on 2 cores)."""
+    next to the paper's Tables S1 and S2 (about 10 minutes on 2 cores)."""
     from teleoplog.analysis.results import ResultsConfig, generate_results
     from teleoplog.demo import sample_logs_dir
 
