@@ -83,7 +83,7 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     progress.finish()
     if out is not None:
         for path in write_report(report, out):
-            click.echo(f"wrote {path}", err=True)
+            progress.echo(f"wrote {path}")
     if fmt == "json":
         click.echo(json.dumps(report.to_json(), indent=1))
     elif fmt == "markdown":
@@ -95,10 +95,16 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
 
 
 class _Progress:
-    """Stage lines and a progress bar on stderr."""
+    """Stage lines and a progress bar on stderr, only for a person at a terminal (off a
+    terminal stderr holds nothing but errors and warnings, as for `replay`)."""
 
     def __init__(self) -> None:
         self.bar = None
+        self.shown = sys.stderr.isatty()
+
+    def echo(self, text: str) -> None:
+        if self.shown:
+            click.echo(text, err=True)
 
     def finish(self) -> None:
         if self.bar is not None:
@@ -107,8 +113,8 @@ class _Progress:
 
     def on_stage(self, label: str, total: int) -> None:
         self.finish()
-        click.echo(label, err=True)
-        if total:
+        self.echo(label)
+        if total and self.shown:
             self.bar = click.progressbar(length=total, file=sys.stderr)
 
     def tick(self) -> None:
