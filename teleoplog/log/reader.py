@@ -27,7 +27,7 @@ import numpy as np
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
-from mcap.records import Attachment, Channel, Metadata, Schema
+from mcap.records import Attachment, Channel, Metadata, Schema, Statistics
 
 from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
 from teleoplog.log import types as t
@@ -100,7 +100,11 @@ class LogReader:
         """True when the file was not finished or had damaged chunks: read in part."""
         self.damaged_chunks = 0
         self.damaged_bytes = 0
+        self.missing_records = 0
+        """Records the file's own Statistics count but the pass did not meet (damaged)."""
         self.recovery_note: str | None = None
+        self._statistics: Statistics | None = None
+        self._chunks_seen = self._metadata_seen = 0
         self._read_all(data)
 
     def _read_all(self, data: bytes) -> None:
@@ -125,6 +129,7 @@ class LogReader:
                     header_read = True
                     continue
                 if opcode == Opcode.CHUNK:
+                    self._chunks_seen += 1
                     try:
                         self._read_chunk(data, start, offset)
                     except _DamagedChunk:
@@ -138,6 +143,10 @@ class LogReader:
                     record = _PARSED_RECORDS[opcode].read(
                         ReadDataStream(io.BytesIO(data[start:offset])))
                     self._keep(record)
+                    self._metadata_seen += isinstance(record, Metadata)
+                elif opcode == Opcode.STATISTICS:
+                    self._statistics = Statistics.read(
+                        ReadDataStream(io.BytesIO(data[start:offset])))
                 if opcode == Opcode.FOOTER:
                     if data[offset:] != MCAP_MAGIC:
                         raise EOFError("the closing magic bytes are missing")
@@ -150,9 +159,23 @@ class LogReader:
                     f"{self.path} is cut short before the end of its MCAP header: "
                     "nothing to recover") from None
             cut = error
-        lost = self._adopt_orphans(damaged=cut is not None or self.damaged_chunks > 0)
-        if cut is not None or self.damaged_chunks:
+        stats = self._statistics if cut is None else None
+        if stats is not None:  # a record whose opcode was damaged is skipped as unknown
+            self.missing_records = (max(0, stats.chunk_count - self._chunks_seen)
+                                    + max(0, stats.metadata_count - self._metadata_seen)
+                                    + max(0, stats.attachment_count - len(self._attachments)))
+        lost = self._adopt_orphans(damaged=cut is not None or self.damaged_chunks > 0
+                                   or self.missing_records > 0)
+        if stats is not None and not self.missing_records:
+            read = sum(len(d.log_times) for d in self._topics.values())
+            self.missing_records = max(0, stats.message_count - read)
+        if cut is not None or self.damaged_chunks or self.missing_records:
             self._note_recovery(cut, size, lost)
+
+    @property
+    def damaged(self) -> bool:
+        """True when chunks failed their check or records the summary counts are missing."""
+        return bool(self.damaged_chunks or self.missing_records)
 
     def _adopt_orphans(self, damaged: bool) -> int:
         """Messages met before their channel record (its chunk was damaged) join their topic
@@ -189,12 +212,15 @@ class LogReader:
             parts.append(f"has {self.damaged_chunks} damaged chunk"
                          f"{'s' if self.damaged_chunks > 1 else ''} ({self.damaged_bytes} bytes, "
                          "failed the CRC check, skipped)")
+        if self.missing_records:
+            parts.append(f"misses {self.missing_records} of the records its summary counts "
+                         "(damaged record headers)")
         dropped = f", {lost} messages of unknown channels dropped" if lost else ""
         self.recovery_note = (
             f"{self.path.name} {' and '.join(parts)}: recovered {count} messages "
             f"on {len(self._topics)} topics from {size} bytes{dropped}"
         )
-        category = DamagedLogWarning if self.damaged_chunks else TruncatedLogWarning
+        category = DamagedLogWarning if self.damaged else TruncatedLogWarning
         warnings.warn(self.recovery_note, category, stacklevel=4)  # at LogReader()
 
     def _read_chunk(self, data: bytes, start: int, end: int) -> None:

@@ -31,6 +31,7 @@ def summarize(path: Path) -> dict[str, Any]:
         "metadata": metadata,
         "attachments": [a.name for a in reader.attachments()],
         "complete": not reader.recovered,
+        "damaged": reader.damaged,
         "damaged_chunks": reader.damaged_chunks,
         "recovery_note": reader.recovery_note,
     }
@@ -39,9 +40,8 @@ def summarize(path: Path) -> dict[str, Any]:
 def format_summary(summary: dict[str, Any]) -> str:
     """Human-readable lines for one summary."""
     state = ""
-    if summary.get("damaged_chunks"):
-        n = summary['damaged_chunks']
-        state = f", DAMAGED: {n} chunk{'s' if n > 1 else ''} skipped, the rest recovered"
+    if summary.get("damaged"):
+        state = ", DAMAGED: read in part"
     elif not summary["complete"]:
         state = ", NOT FINISHED: recovered"
     lines = [f"{summary['path']}  ({summary['duration_s']:.2f} s{state})"]

@@ -42,7 +42,7 @@ def read_human_log(path: Path | str, topic: str | None = None) -> HumanMotion:
     )
     quaternions = table[:, :, 3:]
     norms = np.linalg.norm(quaternions, axis=2, keepdims=True)
-    if np.any(norms < 1e-9) or not np.all(np.isfinite(table)):
+    if np.any(norms < 1e-9) or not (np.all(np.isfinite(table)) and np.all(np.isfinite(norms))):
         raise LogFormatError(f"{path}: topic {topic} has a zero or non-finite segment pose")
     if len(columns.stamps_ns) > 1 and np.any(np.diff(columns.stamps_ns) <= 0):
         raise LogFormatError(f"{path}: topic {topic} stamps are not strictly increasing")

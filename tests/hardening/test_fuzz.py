@@ -298,15 +298,24 @@ def test_random_text_is_an_import_format_error_or_a_finite_table(tmp_path, text,
     assert table.dtype == np.float64 and np.isfinite(table).all()
 
 
+BASE_TAKE = np.random.default_rng(0).normal(size=(3, 161))
+"""Three samples of 23 segments (position, quaternion): nonsense poses, a valid layout."""
+
+
 @FUZZ
-@given(rows=st.lists(st.lists(st.floats(-1e3, 1e3), min_size=161, max_size=161), min_size=1,
-                    max_size=2),
-       bad=st.lists(st.tuples(st.integers(0, 1), st.integers(0, 160), st.sampled_from(
-           [0.0, float("nan"), float("inf"), 1e-300])), max_size=3),
-       junk=st.sampled_from(["", "x", ",", "\n\n", ",,"]))
-def test_random_segment_files_are_refused_or_give_unit_quaternions(tmp_path, rows, bad, junk):
-    for row, column, value in bad:  # a few odd cells: non-finite, zero (a zero quaternion?)
-        rows[row % len(rows)][column] = value
+@given(rows=st.integers(1, 3),
+       edits=st.lists(st.tuples(st.integers(0, 2), st.integers(0, 160), st.one_of(
+           st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, 1e-300]))),
+           max_size=8),
+       zero_quaternion=st.booleans(), junk=st.sampled_from(["", "x", ",", "\n\n", ",,"]))
+def test_random_segment_files_are_refused_or_give_unit_quaternions(tmp_path, rows, edits,
+                                                                   zero_quaternion, junk):
+    table = BASE_TAKE[:rows].copy()
+    for row, column, value in edits:  # odd cells: any float, non-finite, zero
+        table[row % rows, column] = value
+    if zero_quaternion:
+        table[0, 3:7] = 0.0
+    rows = table.tolist()
     path = tmp_path / "p1.csv"
     path.write_text("\n".join(",".join(repr(v) for v in row) for row in rows) + junk)
     try:

@@ -80,15 +80,20 @@ def read_xsens_segments(path: Path | str, rate_hz: float = DEFAULT_RATE_HZ) -> X
                 "a 66-column N.csv holds joint angles, not segment poses") from None
         raise
     blocks = table.reshape(len(table), len(XSENS_SEGMENTS), VALUES_PER_SEGMENT)
-    quaternions = blocks[:, :, 3:]
-    norms = np.linalg.norm(quaternions, axis=2, keepdims=True)
+    # Scaled by the largest component first, so that huge values (1e154 and up) cannot
+    # overflow the norm into infinity and normalise to a zero quaternion.
+    largest = np.abs(blocks[:, :, 3:]).max(axis=2, keepdims=True)
+    quaternions = blocks[:, :, 3:] / np.where(largest > 0, largest, 1.0)
+    norms = np.linalg.norm(quaternions, axis=2, keepdims=True) * np.where(largest > 0,
+                                                                          largest, 1.0)
     bad = np.argwhere(norms[:, :, 0] < MIN_QUATERNION_NORM)
     if bad.size:
         row, segment = bad[0]
         raise ImportFormatError(f"{path}: row {row + 1}: the {XSENS_SEGMENTS[segment]} "
                                 "quaternion is zero")
+    unit = quaternions / np.linalg.norm(quaternions, axis=2, keepdims=True)
     return XsensTake(path, sample_stamps_ns(len(table), rate_hz),
-                     np.ascontiguousarray(blocks[:, :, :3]), quaternions / norms)
+                     np.ascontiguousarray(blocks[:, :, :3]), unit)
 
 
 def segment_message(stamp_ns: int, positions: np.ndarray, quaternions_wxyz: np.ndarray):
