@@ -28,6 +28,12 @@ class TeleoplogGroup(click.Group):
         except TeleoplogError as error:
             click.echo(f"teleoplog: error: {error}", err=True)
             ctx.exit(2)
+        except click.UsageError as error:
+            click.echo(f"teleoplog: error: {error.format_message()}", err=True)
+            ctx.exit(2)
+        except KeyboardInterrupt:
+            click.echo("teleoplog: interrupted", err=True)
+            ctx.exit(130)
         except (FileNotFoundError, IsADirectoryError, PermissionError) as error:
             click.echo(f"teleoplog: error: {error.strerror}: {error.filename}", err=True)
             ctx.exit(2)
