@@ -95,7 +95,9 @@ class PredictorConfig:
     to the learned standard deviation; fallback_channels: the channels checked (None: the
     hands' x, y, z); blend_min_ticks / blend_max_ticks: clamp of S28's Delta y_n;
     rest_duration_ns: how long the end-effectors must stay below the onset speed for the
-    motion to have ended; end_phase: the phase after which a rest ends a predicted motion
+    motion to have ended; min_motion_m: during recognition, a rest ends the motion only if
+    no end-effector has moved this far from where the motion started (a twitch; otherwise
+    it is a pause inside the motion, ended only by max_pause_ns); end_phase: the phase after which a rest ends a predicted motion
     (before it, only a rest longer than max_pause_ns does); joint_covariance: condition with
     the cross-channel weight covariance (needs a model trained with it);
     constant_velocity_window_ns: the velocity window of the constant-velocity baseline.
@@ -115,6 +117,7 @@ class PredictorConfig:
     blend_min_ticks: int = 10
     blend_max_ticks: int = 100
     rest_duration_ns: int = 300_000_000
+    min_motion_m: float = 0.01
     end_phase: float = 0.9
     max_pause_ns: int = 2 * NS_PER_S
     joint_covariance: bool = False
@@ -132,6 +135,8 @@ class PredictorConfig:
                               f"got {self.alpha_mode!r}")
         if not 1 <= self.blend_min_ticks <= self.blend_max_ticks:
             raise ConfigError("need 1 <= blend_min_ticks <= blend_max_ticks")
+        if self.min_motion_m < 0:
+            raise ConfigError(f"min_motion_m must be >= 0, got {self.min_motion_m}")
         if self.fallback_margin < 0 or self.rest_duration_ns <= 0 or self.refit_interval_ns <= 0:
             raise ConfigError("fallback margin, rest duration and refit interval must be "
                               "positive")

@@ -3,8 +3,9 @@
 Each demonstration is the whole-body reference at 100 Hz on the named channels of
 :mod:`teleoplog.channels`, in robot units, with what real demonstrations have: a rest
 before the motion starts and after it ends, a duration around the paper's (bottle 6.1 s,
-pick 7.2 s, place 5.8 s, +-15 %), bell-shaped velocity profiles (a minimum-jerk phase)
-through task-specific via points, goals, paths and speeds that differ from one
+pick 7.2 s, place 5.8 s, +-15 %), a motion made of overlapping minimum-jerk sub-movements
+(each with a bell-shaped speed profile; the task's plan, :mod:`teleoplog.data.tasks`)
+through task-specific via points, goals, paths, timings and speeds that differ from one
 repetition to the next, and small sensor noise.
 """
 
@@ -17,7 +18,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from teleoplog.channels import CARTESIAN_CHANNELS, REFERENCE_CHANNELS
-from teleoplog.data.tasks import BOTTLE_TASKS, BOX_TASKS, OBSTACLE_DETOURS, TaskShape
+from teleoplog.data.tasks import (
+    BOTTLE_TASKS,
+    BODY_PARTS,
+    BOX_TASKS,
+    OBSTACLE_DETOURS,
+    SubMovement,
+    TaskShape,
+    body_part,
+)
 from teleoplog.errors import ConfigError
 from teleoplog.home import home_vector
 from teleoplog.timebase import NS_PER_S
@@ -25,6 +34,17 @@ from teleoplog.timebase import NS_PER_S
 DATASETS = ("multiple-tasks", "obstacles", "goals")
 SPEED_SPREAD = 0.15
 """Durations vary uniformly within +-15 % of the task's mean (Appendix II)."""
+ONSET_JITTER = 0.01
+"""Std of a sub-movement's onset between repetitions, as a fraction of the duration.
+
+Repetitions of a practised movement at different speeds keep nearly the same relative
+timing (the proportional duration scaling of a motor program; Schmidt, Psychol. Rev. 1975;
+Shapiro et al., J. Exp. Psychol. 1981): the duration varies by +-15 % as a whole (what
+alpha models) and the sub-movements' timing relative to it by a little."""
+DURATION_JITTER = 0.04
+"""Std of the log of a sub-movement's duration between repetitions (relative timing)."""
+WAYPOINT_JITTER = 0.05
+"""Relative std of how far an intermediate sub-movement takes each body part."""
 CARTESIAN_NOISE_M = 0.00025
 POSTURE_NOISE_RAD = 0.001
 NOISE_CORRELATION = 0.95
@@ -78,10 +98,80 @@ def minimum_jerk(tau: np.ndarray) -> np.ndarray:
     return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
 
 
-def bump(phase: np.ndarray, peak: float) -> np.ndarray:
-    """A smooth 0 -> 1 -> 0 bump over the phase, peaking at ``peak``."""
-    warped = np.clip(phase, 0.0, 1.0) ** (np.log(0.5) / np.log(peak))
-    return np.sin(np.pi * warped) ** 2
+def plan_timing(plan: tuple[SubMovement, ...],
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(onsets, durations) of a repetition's sub-movements, as fractions of its duration.
+
+    The plan's nominal timing, jittered (the onsets of the sub-movements that do not start
+    the motion by ONSET_JITTER, durations by DURATION_JITTER), then rescaled so that the
+    last ends at 1.
+    """
+    onsets = np.array([m.onset for m in plan], dtype=np.float64)
+    durations = np.array([m.duration for m in plan], dtype=np.float64)
+    later = onsets > 0.0
+    onsets[later] = np.maximum(onsets[later] + rng.normal(0.0, ONSET_JITTER, int(later.sum())),
+                               0.0)
+    durations *= np.exp(rng.normal(0.0, DURATION_JITTER, len(plan)))
+    span = float(np.max(onsets + durations))
+    return onsets / span, durations / span
+
+
+def _fraction_waypoints(plan: tuple[SubMovement, ...], goal: np.ndarray, via: np.ndarray,
+                        rng: np.random.Generator | None) -> np.ndarray:
+    """Waypoints [K, C] from the plan's goal and via fractions (jittered if ``rng``)."""
+    parts = np.array([body_part(c) for c in REFERENCE_CHANNELS])
+    fractions = {part: (0.0, 0.0) for part in BODY_PARTS}
+    waypoints = np.empty((len(plan), len(REFERENCE_CHANNELS)))
+    for k, movement in enumerate(plan):
+        fractions.update(movement.reach)
+        for part in BODY_PARTS:
+            g, v = fractions[part]
+            if rng is not None and k < len(plan) - 1:
+                g, v = g * (1.0 + rng.normal(0.0, WAYPOINT_JITTER)), \
+                    v * (1.0 + rng.normal(0.0, WAYPOINT_JITTER))
+            columns = parts == part
+            waypoints[k, columns] = g * goal[columns] + v * via[columns]
+    waypoints[-1] = goal
+    return waypoints
+
+
+def plan_waypoints(plan: tuple[SubMovement, ...], goal: np.ndarray, via: np.ndarray,
+                   rng: np.random.Generator, nominal: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Where each sub-movement ends [K, C], relative to the start.
+
+    Per body part, a fraction of the goal plus a fraction of the via excursion; a lead
+    sub-movement takes the arms the fraction of the way to their next waypoint that, on the
+    task's nominal shape (``nominal`` = goal, via), moves the hands ``lead_m``: so a lead
+    scales with the repetition's goal, as the rest of the reach does. The intermediate
+    fractions vary between repetitions (WAYPOINT_JITTER); the last waypoint is the goal.
+    """
+    waypoints = _fraction_waypoints(plan, goal, via, rng)
+    nominal_waypoints = _fraction_waypoints(plan, *nominal, None)
+    arms = np.array([body_part(c) == "arms" for c in REFERENCE_CHANNELS])
+    hands = [np.array([REFERENCE_CHANNELS.index(f"{side}_hand_{axis}") for axis in "xyz"])
+             for side in "rl"]
+    for k in reversed(range(len(plan) - 1)):
+        if plan[k].lead_m <= 0.0:
+            continue
+        target = next(j for j in range(k + 1, len(plan))
+                      if "arms" in plan[j].reach or plan[j].lead_m > 0 or j == len(plan) - 1)
+        reach = max(float(np.linalg.norm(nominal_waypoints[target, h])) for h in hands)
+        fraction = min(plan[k].lead_m / reach, 0.5) if reach > 0 else 0.0
+        fraction *= 1.0 + rng.normal(0.0, WAYPOINT_JITTER)
+        waypoints[k:target, arms] = fraction * waypoints[target, arms]
+    return waypoints
+
+
+def superpose(t_s: np.ndarray, onsets_s: np.ndarray, durations_s: np.ndarray,
+              waypoints: np.ndarray) -> np.ndarray:
+    """Displacement [T, C] of overlapping minimum-jerk sub-movements: sub-movement k moves
+    from waypoint k-1 to waypoint k over [onset_k, onset_k + duration_k] (waypoint -1 = 0),
+    and the sub-movements add up (Flash and Henis 1991)."""
+    steps = np.diff(waypoints, axis=0, prepend=np.zeros((1, waypoints.shape[1])))
+    values = np.zeros((len(t_s), waypoints.shape[1]))
+    for onset, duration, step in zip(onsets_s, durations_s, steps, strict=True):
+        values += np.outer(minimum_jerk((t_s - onset) / duration), step)
+    return values
 
 
 def correlated_noise(rng: np.random.Generator, shape: tuple[int, int],
@@ -117,9 +207,6 @@ def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0) -> SynthDemo:
     rest_after = rng.uniform(0.4, 0.8)
     n = int(round((rest_before + duration + rest_after) * rate_hz))
     t = np.arange(n) / rate_hz
-    skew = 1.0 + rng.normal(0.0, 0.06)
-    tau = np.clip((t - rest_before) / duration, 0.0, 1.0) ** skew
-    phase = minimum_jerk(tau)[:, None]
 
     cartesian = np.array([c in CARTESIAN_CHANNELS for c in REFERENCE_CHANNELS])
     goal = _vector(shape.goal) * (1.0 + rng.normal(0.0, 0.12, len(REFERENCE_CHANNELS)))
@@ -129,13 +216,17 @@ def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0) -> SynthDemo:
     goal += _vector({"r_hand_x": dx, "r_hand_y": dy, "torso_yaw": 1.5 * dy,
                      "neck_yaw": -2.0 * dy, "torso_pitch": 1.0 * dx})
     via = _vector(shape.via) * (1.0 + rng.normal(0.0, 0.15, len(REFERENCE_CHANNELS)))
-    detour = _vector(OBSTACLE_DETOURS[spec.obstacle]) * (1.0 + rng.normal(0.0, 0.1))
-    peak = float(np.clip(0.5 + rng.normal(0.0, 0.05), 0.3, 0.7))
+    via += _vector(OBSTACLE_DETOURS[spec.obstacle]) * (1.0 + rng.normal(0.0, 0.1))
     start = home_vector() + _vector(shape.start)
     start += np.where(cartesian, rng.normal(0.0, 0.002, start.size),
                       rng.normal(0.0, 0.005, start.size))
 
-    values = start + goal * phase + (via + detour) * bump(phase, peak)
+    onsets, durations = plan_timing(shape.plan, rng)
+    nominal = (_vector(shape.goal) + _vector(spec.extra), _vector(shape.via)
+               + _vector(OBSTACLE_DETOURS[spec.obstacle]))
+    waypoints = plan_waypoints(shape.plan, goal, via, rng, nominal)
+    values = start + superpose(t - rest_before, onsets * duration, durations * duration,
+                               waypoints)
     noise = np.where(cartesian, CARTESIAN_NOISE_M, POSTURE_NOISE_RAD)
     values += correlated_noise(rng, values.shape, NOISE_CORRELATION) * noise
     values = np.round(values / QUANTUM) * QUANTUM

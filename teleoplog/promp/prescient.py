@@ -48,6 +48,7 @@ from teleoplog.promp.recognition import RunningDistances, TaskBank
 from teleoplog.promp.segmentation import speed_between
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_modulation import (
+    CONTINUOUS_SPAN,
     continuous_alpha,
     covariance_factors,
     discrete_alpha,
@@ -55,6 +56,10 @@ from teleoplog.promp.time_modulation import (
 )
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S
+
+ALPHA_GRID_POINTS = 15
+
+"""Time modulations tried per task when the tasks are compared again (refits, S29)."""
 
 
 @dataclass
@@ -82,6 +87,8 @@ class _Motion:
     alpha: float | None = None
     posterior: ChannelwisePosterior | JointPosterior | None = None
     last_refit_ns: int = 0
+    diverged: bool = False
+    """An observation left the recognised task's learned distribution (S29's trigger)."""
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(seconds since onset [n], values [n, C]) of the observations so far."""
@@ -120,6 +127,9 @@ class PrescientPredictor:
                                                              -1))
             for t in model.tasks]
         self._factors: dict[str, np.ndarray] = {}
+        all_alphas = np.concatenate([t.alphas for t in model.tasks])
+        self._alpha_grid = np.geomspace(all_alphas.min() / CONTINUOUS_SPAN,
+                                        all_alphas.max() * CONTINUOUS_SPAN, ALPHA_GRID_POINTS)
         self.filter = ObservationFilter(len(self.channels))
         self.reset()
 
@@ -195,7 +205,7 @@ class PrescientPredictor:
             phi = self.model.basis(phase)
             motion.posterior.condition(phi, values)                         # S19-S23
             if self._diverges(motion.task_index, phi[None, :], values[None, :]):
-                self._start_fallback()
+                motion.diverged = True
 
     def _diverges(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> bool:
         """The S29 trigger: |y - mean| > std + margin on a fallback channel (prior, learned).
@@ -224,11 +234,14 @@ class PrescientPredictor:
         latest = self.filter.latest.send_ns
         resting = latest - motion.last_moving_ns >= self.config.rest_duration_ns
         if self.mode == "recognising":
-            if resting:
+            pause = latest - motion.last_moving_ns
+            if resting and (pause >= self.config.max_pause_ns or not self._has_moved(motion)):
                 self._end_motion()
             elif (latest - motion.onset_ns >= self.config.recognition_window_ns
                   and len(motion.stamps) >= self.config.min_recognition_observations):
                 self._recognise(now_ns, tau_b_ns)
+        elif self.mode == "prescient" and motion.diverged:
+            self._on_divergence(now_ns, tau_b_ns)
         elif self.mode == "prescient":
             task = self.model.tasks[motion.task_index]
             phase = phase_of(latest - motion.onset_ns, motion.alpha, task.mean_duration_ns)
@@ -242,6 +255,13 @@ class PrescientPredictor:
             self._end_motion()
         elif self.mode == "fallback" and resting and self._blend is None:
             self._end_motion()
+
+    def _has_moved(self, motion: _Motion) -> bool:
+        """Whether an end-effector is now at least ``min_motion_m`` from where the motion
+        started (else the detected onset was a twitch or noise)."""
+        delta = self.filter.latest.values - motion.values[0]
+        return max(float(np.sqrt(np.dot(delta[g], delta[g]))) for g in self._groups) \
+            >= self.config.min_motion_m
 
     def _end_motion(self) -> None:
         self._motion = None
@@ -282,10 +302,10 @@ class PrescientPredictor:
     def _recognise(self, now_ns: int, tau_b_ns: int) -> None:
         """S17 on the first observations, then S18, S19-S23 and the S27 blend."""
         motion = self._motion
+        t_s, y = motion.arrays()
         distances = self._distances.distances
         motion.task_index = int(np.argmin(distances))                        # S17
         task = self.model.tasks[motion.task_index]
-        t_s, y = motion.arrays()
         motion.alpha = self._estimate_alpha(task, t_s, y)                   # S18
         motion.last_refit_ns = self.filter.latest.send_ns
         phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
@@ -307,11 +327,11 @@ class PrescientPredictor:
         t_s, y = motion.arrays()
         task_index = motion.task_index
         ratio = self.config.task_switch_ratio
-        distances = self._distances.distances
-        best = int(np.argmin(distances))
-        if ratio is not None and best != task_index and \
-                distances[best] < ratio * distances[task_index]:
-            task_index = best
+        if ratio is not None:
+            distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
+            best = int(np.argmin(distances))
+            if best != task_index and distances[best] < ratio * distances[task_index]:
+                task_index = best
         task = self.model.tasks[task_index]
         if task_index == motion.task_index and self.config.alpha_mode == "discrete":
             return
@@ -325,6 +345,31 @@ class PrescientPredictor:
         self._condition_all(motion, t_s, y)
         predicted = self._predict(now_ns, tau_b_ns)[0]
         self._new_blend(previous, predicted, previous.copy(), to_prediction=True)
+
+    def _on_divergence(self, now_ns: int, tau_b_ns: int) -> None:
+        """S29's trigger fired: switch to another task whose learned distribution holds all
+        the observations so far and that fits them better (the first recognition may have
+        confused two tasks that start alike), else fall back to the delayed signal."""
+        motion = self._motion
+        t_s, y = motion.arrays()
+        distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
+        for candidate in np.argsort(distances).tolist():
+            if candidate == motion.task_index or \
+                    distances[candidate] >= distances[motion.task_index]:
+                break
+            task = self.model.tasks[candidate]
+            alpha = self._estimate_alpha(task, t_s, y)
+            phases = np.clip(alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+            if self._diverges(candidate, self.model.basis(phases), y):
+                continue
+            previous = self._last_reference
+            motion.task_index, motion.alpha, motion.diverged = candidate, alpha, False
+            motion.last_refit_ns = self.filter.latest.send_ns
+            self._condition_all(motion, t_s, y)
+            predicted = self._predict(now_ns, tau_b_ns)[0]
+            self._new_blend(previous, predicted, previous.copy(), to_prediction=True)
+            return
+        self._start_fallback()
 
     def _start_fallback(self) -> None:
         """S29: blend from the last reference (frozen) to the delayed signal."""

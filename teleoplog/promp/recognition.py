@@ -16,6 +16,9 @@ import numpy as np
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.model import ProMPModel
 
+MAX_DISTANCE_POINTS = 100
+"""Observations used by :meth:`TaskBank.modulated_distances` (evenly subsampled)."""
+
 
 class TaskBank:
     """All tasks' prior means stacked, for vectorised S17 over tasks."""
@@ -45,6 +48,25 @@ class TaskBank:
                   alphas: np.ndarray | None = None) -> np.ndarray:
         """The normalised S17 distance of every task [K] (mean over times and channels)."""
         return self.residuals(t_s, y, alphas).mean(axis=(1, 2))
+
+    def modulated_distances(self, t_s: np.ndarray, y: np.ndarray,
+                            alphas: np.ndarray) -> np.ndarray:
+        """Every task's S17 distance with its best time modulation among ``alphas`` [A]
+        (the S18 objective minimised, task by task): [K].
+
+        S17 compares the tasks at their mean durations, which favours a task whose mean
+        is ahead when the operator is fast; once more of the motion has been seen, the
+        comparison at each task's own speed tells the tasks apart better.
+        """
+        t_s, y = np.asarray(t_s, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        if len(t_s) > MAX_DISTANCE_POINTS:
+            keep = np.linspace(0, len(t_s) - 1, MAX_DISTANCE_POINTS).round().astype(np.intp)
+            t_s, y = t_s[keep], y[keep]
+        rates = np.multiply.outer(1.0 / self.durations_s, np.asarray(alphas, np.float64))
+        phi = self.basis(np.clip(np.multiply.outer(rates, t_s), 0.0, 1.0))  # [K, A, n, m]
+        predicted = np.matmul(phi, np.swapaxes(self.means, 1, 2)[:, None])   # [K, A, n, C]
+        errors = (np.abs(y - predicted) @ self.channel_weights).mean(axis=2)  # [K, A]
+        return errors.min(axis=1)
 
 
 class RunningDistances:
