@@ -104,7 +104,7 @@ class PredictorConfig:
     """
 
     horizon_ticks: int = 50
-    recognition_window_ns: int = NS_PER_S
+    recognition_window_ns: int = NS_PER_S // 2
     min_recognition_observations: int = 10
     cartesian_noise_std: float = 0.002
     posture_noise_std: float = 0.005
@@ -117,7 +117,7 @@ class PredictorConfig:
     blend_min_ticks: int = 10
     blend_max_ticks: int = 100
     rest_duration_ns: int = 300_000_000
-    min_motion_m: float = 0.01
+    min_motion_m: float = 0.005
     end_phase: float = 0.9
     max_pause_ns: int = 2 * NS_PER_S
     joint_covariance: bool = False

@@ -34,16 +34,22 @@ from teleoplog.timebase import NS_PER_S
 DATASETS = ("multiple-tasks", "obstacles", "goals")
 SPEED_SPREAD = 0.15
 """Durations vary uniformly within +-15 % of the task's mean (Appendix II)."""
-ONSET_JITTER = 0.01
+GOAL_SPREAD = 0.12
+"""Relative std of each channel's goal displacement between repetitions."""
+VIA_SPREAD = 0.15
+"""Relative std of each channel's mid-motion excursion between repetitions."""
+DETOUR_SPREAD = 0.1
+"""Relative std of an obstacle detour between repetitions."""
+ONSET_JITTER = 0.008
 """Std of a sub-movement's onset between repetitions, as a fraction of the duration.
 
 Repetitions of a practised movement at different speeds keep nearly the same relative
 timing (the proportional duration scaling of a motor program; Schmidt, Psychol. Rev. 1975;
 Shapiro et al., J. Exp. Psychol. 1981): the duration varies by +-15 % as a whole (what
 alpha models) and the sub-movements' timing relative to it by a little."""
-DURATION_JITTER = 0.04
+DURATION_JITTER = 0.03
 """Std of the log of a sub-movement's duration between repetitions (relative timing)."""
-WAYPOINT_JITTER = 0.05
+WAYPOINT_JITTER = 0.03
 """Relative std of how far an intermediate sub-movement takes each body part."""
 CARTESIAN_NOISE_M = 0.00025
 POSTURE_NOISE_RAD = 0.001
@@ -90,6 +96,12 @@ class SynthDemo:
     values: np.ndarray
     onset_s: float
     motion_duration_s: float
+
+
+def spread(rng: np.random.Generator, std: float, size: int) -> np.ndarray:
+    """Relative deviations of a repetition: normal with ``std``, clipped at 2 std (an
+    operator does not reach half as far again as usual; the IK must reach every motion)."""
+    return np.clip(rng.normal(0.0, std, size), -2.0 * std, 2.0 * std)
 
 
 def minimum_jerk(tau: np.ndarray) -> np.ndarray:
@@ -209,21 +221,20 @@ def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0) -> SynthDemo:
     t = np.arange(n) / rate_hz
 
     cartesian = np.array([c in CARTESIAN_CHANNELS for c in REFERENCE_CHANNELS])
-    goal = _vector(shape.goal) * (1.0 + rng.normal(0.0, 0.12, len(REFERENCE_CHANNELS)))
+    goal = _vector(shape.goal) * (1.0 + spread(rng, GOAL_SPREAD, len(REFERENCE_CHANNELS)))
     goal += np.where(cartesian, rng.normal(0.0, 0.006, goal.size), rng.normal(0.0, 0.02, goal.size))
     goal += _vector(spec.extra)
     dx, dy = spec.goal_offset
     goal += _vector({"r_hand_x": dx, "r_hand_y": dy, "torso_yaw": 1.5 * dy,
                      "neck_yaw": -2.0 * dy, "torso_pitch": 1.0 * dx})
-    via = _vector(shape.via) * (1.0 + rng.normal(0.0, 0.15, len(REFERENCE_CHANNELS)))
-    via += _vector(OBSTACLE_DETOURS[spec.obstacle]) * (1.0 + rng.normal(0.0, 0.1))
+    via = _vector(shape.via) * (1.0 + spread(rng, VIA_SPREAD, len(REFERENCE_CHANNELS)))
+    via += _vector(OBSTACLE_DETOURS[spec.obstacle]) * (1.0 + spread(rng, DETOUR_SPREAD, 1)[0])
     start = home_vector() + _vector(shape.start)
     start += np.where(cartesian, rng.normal(0.0, 0.002, start.size),
                       rng.normal(0.0, 0.005, start.size))
 
     onsets, durations = plan_timing(shape.plan, rng)
-    nominal = (_vector(shape.goal) + _vector(spec.extra), _vector(shape.via)
-               + _vector(OBSTACLE_DETOURS[spec.obstacle]))
+    nominal = (_vector(shape.goal), _vector(shape.via))
     waypoints = plan_waypoints(shape.plan, goal, via, rng, nominal)
     values = start + superpose(t - rest_before, onsets * duration, durations * duration,
                                waypoints)

@@ -76,7 +76,7 @@ def _all(goal: float, via: float) -> dict[str, tuple[float, float]]:
     return {part: (goal, via) for part in BODY_PARTS}
 
 
-LEAD_M = 0.025
+LEAD_M = 0.02
 """m: how far the hands go in the first, quick sub-movement of a motion."""
 
 REACH_PLAN = (

@@ -7,6 +7,7 @@ loads with ``allow_pickle=False``. It holds
   ``"teleoplog-promp-model"``, ``format_version``, ``channels`` (names, in column order),
   ``channel_scales`` (the per-channel normalisation of the S17/S18 distances),
   ``basis`` (``{"kind": "normalised-rbf", "n_basis": m, "width": h}``), ``ridge_lambda``,
+  ``covariance_shrinkage`` (how Sigma_w was regularised; absent in older files: 0),
   ``covariance`` (``"per-channel"`` or ``"joint"``), ``segmentation`` (the onset detector
   used to cut the demonstrations: ``speed_threshold`` m/s, ``velocity_window_ns``,
   ``motion_channels``), ``tasks`` (a list of ``{"name", "n_demonstrations",
@@ -47,6 +48,8 @@ class ProMPModel:
     segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
     ridge: float = 1e-12
     training_files: tuple[str, ...] = ()
+    covariance_shrinkage: float = 0.0
+    """The share of the mean weight variance added to each Sigma_w when it was learned."""
 
     def __post_init__(self) -> None:
         if not self.tasks:
@@ -84,6 +87,7 @@ class ProMPModel:
             "basis": {"kind": "normalised-rbf", "n_basis": self.basis.n_basis,
                       "width": self.basis.width},
             "ridge_lambda": self.ridge,
+            "covariance_shrinkage": self.covariance_shrinkage,
             "covariance": "joint" if self.has_joint_covariance else "per-channel",
             "segmentation": {
                 "speed_threshold": seg.speed_threshold,
@@ -193,7 +197,8 @@ def _from_arrays(arrays: dict[str, np.ndarray]) -> ProMPModel:
     return ProMPModel(channels=channels, basis=basis, tasks=tuple(tasks),
                       channel_scales=scales, segmentation=segmentation,
                       ridge=float(header["ridge_lambda"]),
-                      training_files=tuple(str(f) for f in header.get("training_files", [])))
+                      training_files=tuple(str(f) for f in header.get("training_files", [])),
+                      covariance_shrinkage=float(header.get("covariance_shrinkage", 0.0)))
 
 
 def _array(arrays: dict[str, np.ndarray], name: str, shape: tuple[int, ...]) -> np.ndarray:

@@ -58,6 +58,8 @@ from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S
 
 ALPHA_GRID_POINTS = 15
+INSIDE_GRID_POINTS = 41
+"""Time modulations tried when the observations left the learned distribution (S29)."""
 
 """Time modulations tried per task when the tasks are compared again (refits, S29)."""
 
@@ -130,6 +132,8 @@ class PrescientPredictor:
         all_alphas = np.concatenate([t.alphas for t in model.tasks])
         self._alpha_grid = np.geomspace(all_alphas.min() / CONTINUOUS_SPAN,
                                         all_alphas.max() * CONTINUOUS_SPAN, ALPHA_GRID_POINTS)
+        self._inside_grid = np.geomspace(all_alphas.min() / CONTINUOUS_SPAN,
+                                         all_alphas.max() * CONTINUOUS_SPAN, INSIDE_GRID_POINTS)
         self.filter = ObservationFilter(len(self.channels))
         self.reset()
 
@@ -221,11 +225,29 @@ class PrescientPredictor:
             limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
             deviation = np.abs(values[0, self._fallback_index] - mean_w @ row)
             return bool(np.any(deviation > limit))
+        return self._excess(task_index, phi, values) > 0.0
+
+    def _excess(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> float:
+        """The largest |y - mean| - (std + margin) of n observations on the fallback
+        channels (S29 fires when it is positive): phi [n, m], values [n, C]."""
+        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
         mean = phi @ mean_w.T                                       # [n, F]
         cov_phi = (phi @ flat_cov.T).reshape(len(phi), len(mean_w), -1)  # [n, F, m]
         variance = np.einsum("nfi,ni->nf", cov_phi, phi)
         limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
-        return bool(np.any(np.abs(values[:, self._fallback_index] - mean) > limit))
+        return float(np.max(np.abs(values[:, self._fallback_index] - mean) - limit))
+
+    def _alpha_inside(self, task_index: int, t_s: np.ndarray, y: np.ndarray) -> float | None:
+        """The time modulation (on a grid) that keeps the observations farthest inside
+        task k's learned distribution (S29's test), or None if none keeps them all in."""
+        if len(self._fallback_index) == 0:
+            return None
+        task = self.model.tasks[task_index]
+        excess = [self._excess(task_index, self.model.basis(
+            np.clip(alpha * t_s / task.mean_duration_s, 0.0, 1.0)), y)
+            for alpha in self._inside_grid]
+        best = int(np.argmin(excess))
+        return float(self._inside_grid[best]) if excess[best] <= 0.0 else None
 
     def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
         motion = self._motion
@@ -347,20 +369,19 @@ class PrescientPredictor:
         self._new_blend(previous, predicted, previous.copy(), to_prediction=True)
 
     def _on_divergence(self, now_ns: int, tau_b_ns: int) -> None:
-        """S29's trigger fired: switch to another task whose learned distribution holds all
-        the observations so far and that fits them better (the first recognition may have
-        confused two tasks that start alike), else fall back to the delayed signal."""
+        """S29's trigger fired. Before falling back to the delayed signal, look for a
+        reading of the motion that keeps every observation so far inside a learned
+        distribution: the same task at a re-estimated speed (alpha was only estimated
+        from the start of the motion), or another task that fits the observations better
+        (the first recognition may have confused two tasks that start alike)."""
         motion = self._motion
         t_s, y = motion.arrays()
         distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
-        for candidate in np.argsort(distances).tolist():
-            if candidate == motion.task_index or \
-                    distances[candidate] >= distances[motion.task_index]:
-                break
-            task = self.model.tasks[candidate]
-            alpha = self._estimate_alpha(task, t_s, y)
-            phases = np.clip(alpha * t_s / task.mean_duration_s, 0.0, 1.0)
-            if self._diverges(candidate, self.model.basis(phases), y):
+        better = [k for k in np.argsort(distances).tolist()
+                  if distances[k] < distances[motion.task_index]]
+        for candidate in [*better, motion.task_index]:
+            alpha = self._alpha_inside(candidate, t_s, y)
+            if alpha is None:
                 continue
             previous = self._last_reference
             motion.task_index, motion.alpha, motion.diverged = candidate, alpha, False

@@ -11,9 +11,11 @@ from teleoplog.errors import ConfigError
 from teleoplog.promp.basis import DEFAULT_N_BASIS, RBFBasis
 from teleoplog.promp.demonstration import Demonstration
 from teleoplog.promp.learning import (
+    DEFAULT_COVARIANCE_SHRINKAGE,
     DEFAULT_RIDGE,
     per_channel_statistics,
     ridge_weights,
+    shrink_covariance,
     weight_mean_and_covariance,
 )
 from teleoplog.promp.model import ProMPModel
@@ -35,7 +37,9 @@ class TrainConfig:
     ``ridge`` lambda of S15, ``joint_covariance``: also learn the full covariance of all
     channels' weights (beyond the paper, which has one independent ProMP per channel),
     ``segmentation``: the onset/end detector (it is stored in the model and reused online),
-    ``min_demonstrations`` per task.
+    ``min_demonstrations`` per task, ``covariance_shrinkage``: the share of the mean weight
+    variance added to the diagonal of each learned Sigma_w (0: the plain S16 covariance;
+    :func:`teleoplog.promp.learning.shrink_covariance`).
     """
 
     n_basis: int = DEFAULT_N_BASIS
@@ -44,6 +48,12 @@ class TrainConfig:
     joint_covariance: bool = False
     segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
     min_demonstrations: int = 2
+    covariance_shrinkage: float = DEFAULT_COVARIANCE_SHRINKAGE
+
+    def __post_init__(self) -> None:
+        if not self.covariance_shrinkage >= 0:
+            raise ConfigError(f"covariance_shrinkage must be >= 0, got "
+                              f"{self.covariance_shrinkage}")
 
 
 @dataclass(frozen=True)
@@ -117,10 +127,15 @@ def train_model(demonstrations: Sequence[Demonstration | object],
                     for d in demos]
         weights = np.stack([ridge_weights(s.phases, s.values, basis, config.ridge)
                             for s in segments])  # [D, C, m]
-        mean, cov = per_channel_statistics(weights)
+        mean, plain_cov = per_channel_statistics(weights)
+        cov = shrink_covariance(plain_cov, config.covariance_shrinkage)
         joint_cov = None
         if config.joint_covariance:
             _, joint_cov = weight_mean_and_covariance(weights.reshape(len(segments), -1))
+            m = basis.n_basis
+            for c in range(len(channels)):                 # same diagonal blocks as cov
+                block = slice(c * m, (c + 1) * m)
+                joint_cov[block, block] = cov[c]
         durations = np.array([s.duration_ns for s in segments], dtype=np.int64)
         alphas = durations.mean() / durations
         tasks.append(TaskModel(name=name, channels=channels, weight_mean=mean,
@@ -132,7 +147,8 @@ def train_model(demonstrations: Sequence[Demonstration | object],
                       channel_scales=channel_scales(np.concatenate(all_values), channels),
                       segmentation=config.segmentation, ridge=config.ridge,
                       training_files=tuple(sorted({d.source for d in demonstrations
-                                                   if d.source})))
+                                                   if d.source})),
+                      covariance_shrinkage=config.covariance_shrinkage)
 
 
 def channel_scales(values: np.ndarray, channels: Sequence[str]) -> np.ndarray:
