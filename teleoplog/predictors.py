@@ -97,8 +97,9 @@ class PredictorConfig:
     rest_duration_ns: how long the end-effectors must stay below the onset speed for the
     motion to have ended; min_motion_m: during recognition, a rest ends the motion only if
     no end-effector has moved this far from where the motion started (a twitch; otherwise
-    it is a pause inside the motion, ended only by max_pause_ns); end_phase: the phase after which a rest ends a predicted motion
-    (before it, only a rest longer than max_pause_ns does); joint_covariance: condition with
+    it is a pause inside the motion, ended only by max_pause_ns); end_phase: the phase after
+    which a rest ends a predicted motion (before it, only a rest longer than max_pause_ns
+    does); joint_covariance: condition with
     the cross-channel weight covariance (needs a model trained with it);
     constant_velocity_window_ns: the velocity window of the constant-velocity baseline.
     """

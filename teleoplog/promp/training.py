@@ -54,8 +54,6 @@ class TrainConfig:
         if not self.covariance_shrinkage >= 0:
             raise ConfigError(f"covariance_shrinkage must be >= 0, got "
                               f"{self.covariance_shrinkage}")
-
-    def __post_init__(self) -> None:
         if not (np.isfinite(self.ridge) and self.ridge >= 0):
             raise ConfigError(f"the ridge factor must be a finite number >= 0, got {self.ridge}")
 
