@@ -84,23 +84,26 @@ class PredictorConfig:
     """Options of the predictors (defaults are the paper's numbers where it gives them).
 
     horizon_ticks: samples in ``horizon`` (S26's "remaining samples"); recognition_window_ns:
-    how much motion (send-time span after the onset) T_obs covers before S17 decides (about
-    1 s), with at least min_recognition_observations observations; cartesian_noise_std (m)
-    and posture_noise_std (rad): the observation accuracy Sigma_y* of S19; alpha_mode:
-    "discrete" (S18: alpha in S_alpha,k) or "continuous" (a 1-D minimisation, refined as the
-    motion arrives); refit_interval_ns: how often alpha and the task are re-checked;
-    alpha_tolerance: the relative change of alpha that triggers a re-conditioning;
-    task_switch_ratio: switch task when another task's running S17 distance falls below this
-    fraction of the current one's (None: never switch); fallback_margin (m): S29's 5 cm added
-    to the learned standard deviation; fallback_channels: the channels checked (None: the
-    hands' x, y, z); blend_min_ticks / blend_max_ticks: clamp of S28's Delta y_n;
-    rest_duration_ns: how long the end-effectors must stay below the onset speed for the
-    motion to have ended; min_motion_m: during recognition, a rest ends the motion only if
-    no end-effector has moved this far from where the motion started (a twitch; otherwise
-    it is a pause inside the motion, ended only by max_pause_ns); end_phase: the phase after which a rest ends a predicted motion
-    (before it, only a rest longer than max_pause_ns does); joint_covariance: condition with
-    the cross-channel weight covariance (needs a model trained with it);
-    constant_velocity_window_ns: the velocity window of the constant-velocity baseline.
+    how much motion (send-time span after the onset) T_obs covers before S17 decides (the
+    paper: "about 1 s"; 0.5 s here, see docs/predictor.md), with at least
+    min_recognition_observations observations; cartesian_noise_std (m) and
+    posture_noise_std (rad): the observation accuracy Sigma_y* of S19; alpha_mode:
+    "likelihood" (maximum posterior), "continuous" (S18's objective, minimised over a range)
+    or "discrete" (S18: alpha in S_alpha,k); refit_interval_ns: how often alpha and the task
+    are re-checked; alpha_tolerance: the relative change of alpha that triggers a
+    re-conditioning; task_switch_ratio: switch task when another task's S17 distance (each
+    task at its best alpha) falls below this fraction of the current one's (None: never
+    switch); fallback_margin (m): S29's 5 cm added to the learned standard deviation;
+    fallback_channels: the channels checked (None: the hands' x, y, z); blend_min_ticks /
+    blend_max_ticks: clamp of S28's Delta y_n; rest_duration_ns: how long the end-effectors
+    must stay below the onset speed for the motion to have ended; min_motion_m: during
+    recognition, a rest ends the motion only if no end-effector is this far from where the
+    motion started (a twitch; otherwise it is a pause inside the motion, which only a rest
+    longer than max_pause_ns ends); end_phase: the phase after which a rest ends a
+    predicted motion (before it, only a rest longer than max_pause_ns does);
+    joint_covariance: condition with the cross-channel weight covariance (needs a model
+    trained with it); constant_velocity_window_ns: the velocity window of the
+    constant-velocity baseline.
     """
 
     horizon_ticks: int = 50
@@ -118,8 +121,8 @@ class PredictorConfig:
     blend_max_ticks: int = 100
     rest_duration_ns: int = 300_000_000
     min_motion_m: float = 0.005
-    end_phase: float = 0.9
-    max_pause_ns: int = 2 * NS_PER_S
+    end_phase: float = 1.0
+    max_pause_ns: int = 3 * NS_PER_S
     joint_covariance: bool = False
     constant_velocity_window_ns: int = 100_000_000
 

@@ -19,8 +19,8 @@ import numpy as np
 
 from teleoplog.channels import CARTESIAN_CHANNELS, REFERENCE_CHANNELS
 from teleoplog.data.tasks import (
-    BOTTLE_TASKS,
     BODY_PARTS,
+    BOTTLE_TASKS,
     BOX_TASKS,
     OBSTACLE_DETOURS,
     SubMovement,

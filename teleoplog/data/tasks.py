@@ -7,14 +7,17 @@ the sub-movements the motion is made of. Units: metres for the Cartesian channel
 for postures. The values keep the motions inside what the iCub reaches from its home
 posture; the controller's tests track every one of them.
 
-The plan follows two well-established observations of human reaching. A long movement is
-a superposition of overlapping minimum-jerk sub-movements, each with a bell-shaped speed
+The plan follows well-established observations of human reaching. A long movement is a
+superposition of overlapping minimum-jerk sub-movements, each with a bell-shaped speed
 profile (Flash and Henis, J. Cogn. Neurosci. 1991; Rohrer and Hogan, Biol. Cybern. 2003).
-And the body parts do not start together: the gaze (head) goes to the target first, the
-trunk follows and the hand arrives last (eye-head-trunk-hand coordination; Pelz, Hayhoe
-and Loeber, Exp. Brain Res. 2001; Kaminski et al., J. Neurophysiol. 1995). So a reach
-starts with a short orienting sub-movement (look at the target, start to lean, lift the
-hand), the transport follows, and a slower final adjustment (grasp or release) ends it.
+The body parts do not start together: the gaze goes to the target first and fast, the
+hand follows and the trunk is slower (eye-head-hand coordination; Pelz, Hayhoe and
+Loeber, Exp. Brain Res. 2001). The hand's first movement points at where it is going
+(hand paths are nearly straight; Morasso, Exp. Brain Res. 1981). So a motion starts with
+the operator looking at the target and moving the hands a couple of centimetres towards
+it (a sharp onset) while starting to lean; the hands then wait for the trunk (a pause of
+about a second), the transport follows (most of the displacement, at 0.1-0.2 m/s) and a
+slower final sub-movement (grasp, lift or release) ends the motion.
 """
 
 from __future__ import annotations

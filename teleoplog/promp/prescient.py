@@ -332,8 +332,13 @@ class PrescientPredictor:
         motion.last_refit_ns = self.filter.latest.send_ns
         phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
         if self._diverges(motion.task_index, self.model.basis(phases), y):
-            self.mode = "fallback"
-            return
+            # S29 on the recognition window: alpha was estimated from half a second of
+            # motion; keep the task if another speed keeps the observations inside it.
+            alpha = self._alpha_inside(motion.task_index, t_s, y)
+            if alpha is None:
+                self.mode = "fallback"
+                return
+            motion.alpha = alpha
         self._condition_all(motion, t_s, y)
         self.mode = "prescient"
         predicted = self._predict(now_ns, tau_b_ns)[0]

@@ -20,8 +20,10 @@ from teleoplog.channels import HAND_CHANNELS
 from teleoplog.errors import ConfigError
 from teleoplog.timebase import NS_PER_S
 
-DEFAULT_SPEED_THRESHOLD = 0.05
-"""m/s: a hand moving faster than 5 cm/s is moving (a resting hand's noise stays below)."""
+DEFAULT_SPEED_THRESHOLD = 0.02
+"""m/s: a hand moving faster than 2 cm/s is moving. A resting hand's 100-ms speed noise stays
+below 1.3 cm/s in filtered recordings such as the sample logs; noisier recordings (white
+0.5 mm position noise reaches 3 cm/s) need a higher threshold (``--onset-speed 0.05``)."""
 DEFAULT_VELOCITY_WINDOW_NS = 100_000_000
 """The backward-difference window of the velocity estimate (100 ms, 10 samples at 100 Hz)."""
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from synthetic_promp import SyntheticMotion, synth_dataset
+from synthetic_promp import TRAINING, SyntheticMotion, synth_dataset
 
 
 @pytest.fixture(scope="session")
@@ -21,7 +21,7 @@ def test_motions() -> list[SyntheticMotion]:
 def trained_model(training_motions):
     from teleoplog.promp import train_model
 
-    return train_model([m.demo for m in training_motions])
+    return train_model([m.demo for m in training_motions], TRAINING)
 
 
 @pytest.fixture(scope="session")
@@ -39,4 +39,4 @@ def long_test_motions() -> list[SyntheticMotion]:
 def long_model(long_training_motions):
     from teleoplog.promp import train_model
 
-    return train_model([m.demo for m in long_training_motions])
+    return train_model([m.demo for m in long_training_motions], TRAINING)

@@ -16,11 +16,16 @@ import numpy as np
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.home import home_vector
 from teleoplog.predictors import Observation
-from teleoplog.promp import Demonstration
+from teleoplog.promp import Demonstration, SegmentationConfig, TrainConfig
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 CHANNELS = REFERENCE_CHANNELS
 RATE_HZ = 100
+SEGMENTATION = SegmentationConfig(speed_threshold=0.05)
+"""These motions carry white 0.5 mm position noise, whose 100-ms speed reaches 3 cm/s at
+rest: they are cut from 5 cm/s (the library's default, 2 cm/s, suits filtered recordings
+such as the sample logs)."""
+TRAINING = TrainConfig(segmentation=SEGMENTATION)
 
 # Per task: (displacement at the goal, amplitude of a sin(pi tau) bump) for some channels.
 TASK_SHAPES: dict[str, dict[str, tuple[float, float]]] = {

@@ -7,7 +7,7 @@ usually as good or better.)
 
 import numpy as np
 import pytest
-from synthetic_promp import CHANNELS, replay, synth_dataset
+from synthetic_promp import CHANNELS, SEGMENTATION, replay, synth_dataset
 
 from teleoplog.predictors import PredictorConfig, make_predictor
 from teleoplog.promp import (
@@ -27,7 +27,8 @@ def shared():
     train = synth_dataset(np.random.default_rng(31), per_task=6, shared_variation=True)
     test = synth_dataset(np.random.default_rng(32), per_task=2, shared_variation=True)
     return train_model([m.demo for m in train], TrainConfig(n_basis=12,
-                                                             joint_covariance=True)), test
+                                                             joint_covariance=True,
+                                                             segmentation=SEGMENTATION)), test
 
 
 def test_both_posteriors_learn_from_the_first_half_of_the_motion(shared):

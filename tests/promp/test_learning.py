@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from synthetic_promp import CHANNELS, synth_motion
+from synthetic_promp import CHANNELS, SEGMENTATION, TRAINING, synth_motion
 
 from teleoplog.errors import ConfigError
 from teleoplog.promp import RBFBasis, TrainConfig, train_model
@@ -46,7 +46,8 @@ def test_training_keeps_durations_and_time_modulation_factors(training_motions, 
 
 def test_joint_covariance_has_the_per_channel_covariances_on_its_diagonal(training_motions):
     model = train_model([m.demo for m in training_motions],
-                        TrainConfig(n_basis=12, joint_covariance=True))
+                        TrainConfig(n_basis=12, joint_covariance=True,
+                                    segmentation=SEGMENTATION))
     task = model.tasks[0]
     joint = task.joint_weight_cov.reshape(len(CHANNELS), 12, len(CHANNELS), 12)
     for c in range(len(CHANNELS)):
@@ -60,10 +61,10 @@ def test_training_errors_are_one_line_config_errors():
     rng = np.random.default_rng(2)
     lonely = synth_motion("reach_high", rng).demo
     with pytest.raises(ConfigError, match="at least 2"):
-        train_model([lonely])
+        train_model([lonely], TRAINING)
     still = synth_motion("reach_high", rng, shape={}).demo
     with pytest.raises(ConfigError, match="no motion detected"):
-        train_model([lonely, still])
+        train_model([lonely, still], TRAINING)
     with pytest.raises(ConfigError, match="no demonstrations"):
         train_model([])
 
@@ -76,8 +77,8 @@ def test_training_accepts_any_object_with_the_demonstration_fields(training_moti
             self.metadata = {"task": demo.task}
 
     demos = [m.demo for m in training_motions]
-    direct = train_model(demos)
-    wrapped = train_model([LogDemonstration(d) for d in demos])
+    direct = train_model(demos, TRAINING)
+    wrapped = train_model([LogDemonstration(d) for d in demos], TRAINING)
     np.testing.assert_array_equal(direct.tasks[0].weight_mean, wrapped.tasks[0].weight_mean)
     with pytest.raises(ConfigError, match="not a demonstration"):
         train_model([object()])

@@ -3,7 +3,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from synthetic_promp import replay
+from synthetic_promp import SEGMENTATION, replay
 
 from teleoplog.errors import ModelError
 from teleoplog.predictors import make_predictor
@@ -41,7 +41,8 @@ def test_round_trip_keeps_everything_and_predicts_identically(tmp_path, trained_
 def test_joint_covariance_round_trip(tmp_path, training_motions):
     model = train_model([m.demo for m in training_motions[:4]] +
                         [m.demo for m in training_motions[-4:]],
-                        TrainConfig(n_basis=8, joint_covariance=True))
+                        TrainConfig(n_basis=8, joint_covariance=True,
+                                    segmentation=SEGMENTATION))
     path = tmp_path / "joint.npz"
     model.save(path)
     loaded = ProMPModel.load(path)

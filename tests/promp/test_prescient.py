@@ -19,9 +19,10 @@ def _future_truth(motion, ticks, tau_b):
     return motion.truth[index]
 
 
-def test_held_out_motions_are_recognised_after_one_second_and_predicted(trained_model,
-                                                                        test_motions):
+def test_held_out_motions_are_recognised_after_the_window_and_predicted(trained_model,
+                                                                       test_motions):
     predictor = make_predictor("promp", trained_model)
+    window = PredictorConfig().recognition_window_ns
     promp_errors, delayed_errors = [], []
     for motion in test_motions:
         result = replay(predictor, motion.demo, TAU, TAU).started()
@@ -30,8 +31,8 @@ def test_held_out_motions_are_recognised_after_one_second_and_predicted(trained_
         assert set(modes) <= set(MODES)
         assert {o.task for o in outputs if o.task} == {motion.demo.task}
         first = modes.index("prescient")
-        # Recognition needs 1 s of motion after the onset, which arrives tau_f later.
-        assert result.ticks_ns[first] - motion.motion_start_ns >= NS_PER_S + TAU
+        # Recognition needs the window's motion after the onset, which arrives tau_f later.
+        assert result.ticks_ns[first] - motion.motion_start_ns >= window + TAU
         assert outputs[first].task_distances[motion.demo.task] == \
             min(outputs[first].task_distances.values())
         assert "fallback" not in modes

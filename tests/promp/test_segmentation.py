@@ -1,7 +1,7 @@
 import numpy as np
-from synthetic_promp import synth_motion
+from synthetic_promp import SEGMENTATION, synth_motion
 
-from teleoplog.promp import SegmentationConfig, detect_motion
+from teleoplog.promp import detect_motion
 from teleoplog.promp.segmentation import backward_speeds
 
 
@@ -10,8 +10,7 @@ def test_onset_and_end_are_found_near_the_true_motion_bounds():
     for task in ("reach_high", "pick_box"):
         motion = synth_motion(task, rng)
         demo = motion.demo
-        onset, end = detect_motion(demo.stamps_ns, demo.values, demo.channels,
-                                   SegmentationConfig())
+        onset, end = detect_motion(demo.stamps_ns, demo.values, demo.channels, SEGMENTATION)
         start_error = (demo.stamps_ns[onset] - motion.motion_start_ns) / 1e9
         end_error = (demo.stamps_ns[end] - motion.motion_start_ns - motion.duration_ns) / 1e9
         # Minimum-jerk starts and ends slowly: the threshold is crossed a little inside.
@@ -23,8 +22,7 @@ def test_a_resting_recording_has_no_motion():
     rng = np.random.default_rng(4)
     motion = synth_motion("reach_high", rng, shape={})
     demo = motion.demo
-    assert detect_motion(demo.stamps_ns, demo.values, demo.channels,
-                         SegmentationConfig()) is None
+    assert detect_motion(demo.stamps_ns, demo.values, demo.channels, SEGMENTATION) is None
 
 
 def test_backward_speed_of_a_uniform_motion_is_its_speed():

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-from synthetic_promp import synth_motion
+from synthetic_promp import SEGMENTATION, TRAINING, synth_motion
 
 from teleoplog.predictors import PredictorConfig
-from teleoplog.promp import SegmentationConfig, detect_motion, train_model
+from teleoplog.promp import detect_motion, train_model
 from teleoplog.promp.time_modulation import (
     continuous_alpha,
     covariance_factors,
@@ -23,11 +23,11 @@ def scaled():
              for f in SPEEDS_TRAIN]
     test = [synth_motion("reach_high", rng, speed_factor=f, goal_spread=0.0).demo
             for f in SPEEDS_TEST]
-    return train_model(train), test
+    return train_model(train, TRAINING), test
 
 
 def _first_second(model, demo):
-    onset, end = detect_motion(demo.stamps_ns, demo.values, demo.channels, SegmentationConfig())
+    onset, end = detect_motion(demo.stamps_ns, demo.values, demo.channels, SEGMENTATION)
     t_s = (demo.stamps_ns[onset:end + 1] - demo.stamps_ns[onset]) / 1e9
     duration_ns = demo.stamps_ns[end] - demo.stamps_ns[onset]
     keep = t_s <= 1.0
