@@ -13,21 +13,10 @@ from teleoplog.sim.config import CameraConfig, SimConfig
 from teleoplog.sim.stream import simulate_joint_stream
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_logs" / "multiple-tasks"
-KNOWN_FALLS = {"train/place_floor/0.mcap", "train/place_floor/1.mcap"}
-"""The two deepest floor placements tip the simulated robot over (the kinematic IK's
-static CoM bound ignores the dynamics of a fast crouch); kept visible until fixed."""
+EVERY_MOTION = sorted(SAMPLES.rglob("*.mcap"))
 
 
-def _case(log: Path):
-    name = "/".join(log.parts[-3:])
-    marks = [pytest.mark.xfail(strict=True, reason="known fall")] if name in KNOWN_FALLS else []
-    return pytest.param(log, id=name, marks=marks)
-
-
-EVERY_MOTION = [_case(p) for p in sorted(SAMPLES.rglob("*.mcap"))]
-
-
-@pytest.mark.parametrize("log", EVERY_MOTION)
+@pytest.mark.parametrize("log", EVERY_MOTION, ids=lambda p: "/".join(p.parts[-3:]))
 def test_every_task_keeps_the_robot_standing_and_tracked(log):
     result, _ = replay_log(log, None, None, ReplayConfig(predictor="delayed"))
     ticks = result.ticks
