@@ -27,8 +27,6 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import json
-import os
-import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -38,6 +36,7 @@ import numpy as np
 
 from teleoplog.analysis.ahead import history_windows, prediction_grid, sample_period_s, ticks
 from teleoplog.analysis.motions import EvalMotion
+from teleoplog.atomic import save_npz_atomically
 from teleoplog.errors import ConfigError, ModelError
 
 LSTM_MISSING = ("LSTM skipped: PyTorch is not installed (pip install 'teleoplog[lstm]', "
@@ -213,15 +212,7 @@ class LSTMBaseline:
         arrays = {f"param_{k}": v for k, v in self.params.items()}
         arrays.update(offset=self.offset, scale=self.scale, final_loss=self.final_loss,
                       header=np.array(json.dumps(header)))
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-        try:
-            with os.fdopen(handle, "wb") as stream:
-                np.savez(stream, **arrays)
-            os.replace(temporary, path)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
+        save_npz_atomically(path, arrays)
 
     @classmethod
     def load(cls, path: Path) -> LSTMBaseline:

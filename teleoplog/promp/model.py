@@ -20,14 +20,13 @@ loads with ``allow_pickle=False``. It holds
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from teleoplog.atomic import save_npz_atomically
 from teleoplog.errors import ModelError
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.segmentation import SegmentationConfig
@@ -116,15 +115,7 @@ class ProMPModel:
             arrays[f"task{j}_weight_cov"] = task.weight_cov
             if header["covariance"] == "joint":
                 arrays[f"task{j}_joint_weight_cov"] = task.joint_weight_cov
-        directory = path.parent if str(path.parent) else Path(".")
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
-        try:
-            with os.fdopen(handle, "wb") as stream:
-                np.savez(stream, **arrays)
-            os.replace(temporary, path)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
+        save_npz_atomically(path, arrays)
 
     @classmethod
     def load(cls, path: str | Path) -> ProMPModel:
