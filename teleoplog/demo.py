@@ -18,8 +18,9 @@ from teleoplog.replay.config import ReplayConfig
 
 DEMO_DATASET = "multiple-tasks"
 DEMO_ONSET_SPEED = 0.02
-"""m/s: the sample logs' resting hands stay below 1.2 cm/s, so motions are detected from
-2 cm/s on (the library's default, 5 cm/s, suits noisier recordings)."""
+"""m/s: the sample logs' resting hands stay below 1.3 cm/s and every motion passes 2 cm/s
+within 0.5 s of its start, so motions are detected from 2 cm/s on (the library's default
+too; noisier recordings need more)."""
 
 
 def sample_logs_dir() -> Path:

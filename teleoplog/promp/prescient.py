@@ -17,10 +17,13 @@ At every tick (Appendix IV-C to IV-G):
 4. the reference is the posterior mean at (t - t0) + tau_b (S26) and the horizon the
    following samples, one per tick.
 
-Beyond the paper: every ``refit_interval_ns`` the continuous alpha is re-estimated on all
-observations so far and the running distances re-checked (with hysteresis); a change of
-alpha or task re-conditions the new prior on all observations at once (closed form from
-sufficient statistics) and blends from the previous reference to the new prediction.
+Beyond the paper: every ``refit_interval_ns`` alpha is re-estimated on all observations so
+far and the tasks compared again, each at its best time modulation (with hysteresis);
+before S29 falls back, another task, or the same task at another speed, that keeps every
+observation so far inside its learned distribution is looked for; a change of alpha or task
+re-conditions the new prior on all observations at once (closed form from sufficient
+statistics) and blends from the previous reference to the new prediction. During
+recognition a pause does not end a motion that has moved (only a twitch's rest does).
 """
 
 from __future__ import annotations
@@ -60,6 +63,8 @@ from teleoplog.timebase import NS_PER_S
 ALPHA_GRID_POINTS = 15
 INSIDE_GRID_POINTS = 41
 """Time modulations tried when the observations left the learned distribution (S29)."""
+INSIDE_SEARCH_POINTS = 60
+"""Observations (evenly subsampled) on which those time modulations are compared."""
 
 """Time modulations tried per task when the tasks are compared again (refits, S29)."""
 
@@ -91,6 +96,8 @@ class _Motion:
     last_refit_ns: int = 0
     diverged: bool = False
     """An observation left the recognised task's learned distribution (S29's trigger)."""
+    last_rescue_ns: int = -(2**62)
+    """When a divergence was last resolved by another task or speed."""
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(seconds since onset [n], values [n, C]) of the observations so far."""
@@ -239,15 +246,27 @@ class PrescientPredictor:
 
     def _alpha_inside(self, task_index: int, t_s: np.ndarray, y: np.ndarray) -> float | None:
         """The time modulation (on a grid) that keeps the observations farthest inside
-        task k's learned distribution (S29's test), or None if none keeps them all in."""
+        task k's learned distribution (S29's test), or None if none keeps them all in.
+
+        The grid is searched on at most INSIDE_SEARCH_POINTS observations (evenly
+        subsampled); the chosen alpha is then checked on all of them.
+        """
         if len(self._fallback_index) == 0:
             return None
         task = self.model.tasks[task_index]
-        excess = [self._excess(task_index, self.model.basis(
-            np.clip(alpha * t_s / task.mean_duration_s, 0.0, 1.0)), y)
-            for alpha in self._inside_grid]
-        best = int(np.argmin(excess))
-        return float(self._inside_grid[best]) if excess[best] <= 0.0 else None
+        keep = np.linspace(0, len(t_s) - 1, min(len(t_s), INSIDE_SEARCH_POINTS))
+        keep = keep.round().astype(np.intp)
+        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
+        rates = self._inside_grid / task.mean_duration_s
+        phi = self.model.basis(np.clip(np.multiply.outer(rates, t_s[keep]), 0.0, 1.0))
+        a, n, m = phi.shape                                         # [A, n, m]
+        mean = (phi.reshape(a * n, m) @ mean_w.T).reshape(a, n, -1)  # [A, n, F]
+        cov_phi = (phi.reshape(a * n, m) @ flat_cov.T).reshape(a, n, len(mean_w), m)
+        std = np.sqrt(np.maximum(np.einsum("anfi,ani->anf", cov_phi, phi), 0.0))
+        excess = (np.abs(y[keep][:, self._fallback_index] - mean) - std).max(axis=(1, 2))
+        alpha = float(self._inside_grid[int(np.argmin(excess))])
+        phases = np.clip(alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+        return None if self._diverges(task_index, self.model.basis(phases), y) else alpha
 
     def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
         motion = self._motion
@@ -307,7 +326,8 @@ class PrescientPredictor:
     def _cov_factors(self, task: TaskModel) -> np.ndarray:
         factors = self._factors.get(task.name)
         if factors is None:
-            factors = self._factors[task.name] = covariance_factors(task.weight_cov)
+            factors = self._factors[task.name] = covariance_factors(
+                task.weight_cov, max_rank=task.n_demonstrations - 1)
         return factors
 
     def _condition_all(self, motion: _Motion, t_s: np.ndarray, y: np.ndarray) -> None:
@@ -376,10 +396,15 @@ class PrescientPredictor:
     def _on_divergence(self, now_ns: int, tau_b_ns: int) -> None:
         """S29's trigger fired. Before falling back to the delayed signal, look for a
         reading of the motion that keeps every observation so far inside a learned
-        distribution: the same task at a re-estimated speed (alpha was only estimated
-        from the start of the motion), or another task that fits the observations better
-        (the first recognition may have confused two tasks that start alike)."""
+        distribution: another task that fits the observations better (the first
+        recognition may have confused two tasks that start alike), else the same task at
+        another speed (alpha was estimated from the start of the motion). A reading that
+        does not hold for ``refit_interval_ns`` is not looked for again: S29 falls back."""
         motion = self._motion
+        latest = self.filter.latest.send_ns
+        if latest - motion.last_rescue_ns < self.config.refit_interval_ns:
+            self._start_fallback()       # the last reading did not hold: the motion is new
+            return
         t_s, y = motion.arrays()
         distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
         better = [k for k in np.argsort(distances).tolist()
@@ -390,7 +415,7 @@ class PrescientPredictor:
                 continue
             previous = self._last_reference
             motion.task_index, motion.alpha, motion.diverged = candidate, alpha, False
-            motion.last_refit_ns = self.filter.latest.send_ns
+            motion.last_refit_ns = motion.last_rescue_ns = latest
             self._condition_all(motion, t_s, y)
             predicted = self._predict(now_ns, tau_b_ns)[0]
             self._new_blend(previous, predicted, previous.copy(), to_prediction=True)

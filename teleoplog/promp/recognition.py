@@ -62,11 +62,14 @@ class TaskBank:
         if len(t_s) > MAX_DISTANCE_POINTS:
             keep = np.linspace(0, len(t_s) - 1, MAX_DISTANCE_POINTS).round().astype(np.intp)
             t_s, y = t_s[keep], y[keep]
-        rates = np.multiply.outer(1.0 / self.durations_s, np.asarray(alphas, np.float64))
-        phi = self.basis(np.clip(np.multiply.outer(rates, t_s), 0.0, 1.0))  # [K, A, n, m]
-        predicted = np.matmul(phi, np.swapaxes(self.means, 1, 2)[:, None])   # [K, A, n, C]
-        errors = (np.abs(y - predicted) @ self.channel_weights).mean(axis=2)  # [K, A]
-        return errors.min(axis=1)
+        alphas = np.asarray(alphas, np.float64)
+        best = np.empty(len(self.names))
+        for k, (mean, duration) in enumerate(zip(self.means, self.durations_s, strict=True)):
+            phi = self.basis(np.clip(np.multiply.outer(alphas / duration, t_s), 0.0, 1.0))
+            predicted = (phi.reshape(-1, phi.shape[-1]) @ mean.T).reshape(len(alphas),
+                                                                           len(t_s), -1)
+            best[k] = ((np.abs(y - predicted) @ self.channel_weights).mean(axis=1)).min()
+        return best
 
 
 class RunningDistances:

@@ -81,15 +81,20 @@ def continuous_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
     return float(result.x) if result.fun <= errors[best] else float(grid[best])
 
 
-def covariance_factors(weight_cov: np.ndarray, rtol: float = 1e-12) -> np.ndarray:
-    """L [C, m, r] with Sigma_c = L_c L_c^T (eigenvalues below rtol x the largest dropped).
+def covariance_factors(weight_cov: np.ndarray, rtol: float = 1e-12,
+                       max_rank: int | None = None) -> np.ndarray:
+    """L [C, m, r] with Sigma_c ~ L_c L_c^T (eigenvalues below rtol x the largest dropped,
+    at most ``max_rank`` kept).
 
     Learned from D demonstrations, Sigma_w has rank at most D - 1 (S16), so r is small and
-    the likelihood below works in r dimensions.
+    the likelihood below works in r dimensions; with a shrunk Sigma_w (full rank), keeping
+    its D - 1 largest directions (``max_rank``) leaves out only the small isotropic part.
     """
     values, vectors = np.linalg.eigh(weight_cov)
     largest = np.maximum(values.max(axis=1, keepdims=True), 0.0)
     rank = int(max(np.max(np.sum(values > rtol * largest, axis=1)), 1))
+    if max_rank is not None:
+        rank = max(min(rank, int(max_rank)), 1)
     return vectors[:, :, -rank:] * np.sqrt(np.maximum(values[:, None, -rank:], 0.0))
 
 
