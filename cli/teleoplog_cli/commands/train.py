@@ -21,7 +21,7 @@ from teleoplog.data.demo_logs import load_demonstrations
 @click.option("--joint-covariance", is_flag=True,
               help="Also learn the full cross-channel weight covariance.")
 @click.option("--onset-speed", default=None, type=float,
-              help="End-effector speed (m/s) that marks a motion's onset [default: 0.05].")
+              help="End-effector speed (m/s) that marks a motion's onset [default: 0.02].")
 def train(logs: tuple[Path, ...], out: Path, n_basis: int, width: float | None, ridge: float,
           joint_covariance: bool, onset_speed: float | None) -> None:
     """Train the ProMP model on demonstration LOGS (MCAP files or directories of them)."""
