@@ -20,8 +20,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -63,6 +61,7 @@ from teleoplog.analysis.tables import (
     markdown_table_s2,
     table_s1,
 )
+from teleoplog.atomic import write_text_atomically
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp.model import ProMPModel
@@ -525,14 +524,7 @@ def write_report(report: EvalReport, out_dir: Path) -> list[Path]:
                        ("report.md", report.format_markdown()),
                        ("report.csv", report.format_csv())):
         path = out_dir / name
-        handle, temporary = tempfile.mkstemp(prefix=f".{name}.", dir=out_dir)
-        try:
-            with os.fdopen(handle, "w") as stream:
-                stream.write(text)
-            os.replace(temporary, path)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
+        write_text_atomically(path, text)
         written.append(path)
     return written
 

@@ -10,10 +10,8 @@ discussion between the ``<!-- discussion -->`` markers of an existing page is ke
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +32,7 @@ from teleoplog.analysis.feedback import parse_sweep
 from teleoplog.analysis.lstm import LSTMConfig
 from teleoplog.analysis.motions import BOTTLE_REACHING, BOX_HANDLING
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
+from teleoplog.atomic import write_text_atomically
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
 from teleoplog.promp.training import TrainConfig, train_model
 from teleoplog.replay.config import ReplayConfig
@@ -401,13 +400,5 @@ def generate_results(doc: Path, config: ResultsConfig,
                             "mt")
     commit = source_commit(Path(__file__).resolve().parents[2])
     text = render_results(reports, figures, commit, config, _kept_discussion(doc))
-    doc.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{doc.name}.", dir=doc.parent)
-    try:
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
-        os.replace(temporary, doc)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    write_text_atomically(doc, text)
     return doc
