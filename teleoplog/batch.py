@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from threadpoolctl import threadpool_limits
+
 from teleoplog.errors import ConfigError, TeleoplogError
 
 
@@ -46,6 +48,17 @@ def _run_one(function: Callable[[Path, Path, dict[str, Any]], Any], job: Job) ->
         where = traceback.extract_tb(error.__traceback__)[-1]
         return JobResult(job, "failed", f"{type(error).__name__}: {error} "
                                         f"({Path(where.filename).name}:{where.lineno})")
+
+
+def _run_one_single_threaded(function: Callable[[Path, Path, dict[str, Any]], Any],
+                             job: Job) -> JobResult:
+    """:func:`_run_one` with BLAS on one thread: workers already use every core.
+
+    OpenBLAS threads spin while they wait; two workers with two threads each on two cores
+    ran no faster than one worker (benchmarks/bench_replay.py: 1.2x, 1.9x once limited).
+    """
+    with threadpool_limits(limits=1):
+        return _run_one(function, job)
 
 
 def check_workers(workers: int) -> int:
@@ -111,7 +124,8 @@ def run_jobs(
             record(index, _run_one(function, jobs[index]))
     else:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_run_one, function, jobs[i]): i for i in todo}
+            futures = {pool.submit(_run_one_single_threaded, function, jobs[i]): i
+                       for i in todo}
             for future in cf.as_completed(futures):
                 record(futures[future], future.result())
     return [results[i] for i in range(len(jobs))]
@@ -130,7 +144,8 @@ def _run_on_dask(function, jobs: list[Job], todo: list[int], scheduler: Any,
     except (OSError, TimeoutError) as error:
         raise ConfigError(f"cannot reach the Dask scheduler {scheduler}: {error}") from None
     try:
-        futures = {client.submit(_run_one, function, jobs[i], pure=False): i for i in todo}
+        futures = {client.submit(_run_one_single_threaded, function, jobs[i], pure=False): i
+                   for i in todo}
         for future in as_completed(futures):
             record(futures[future], future.result())
     finally:
