@@ -4,13 +4,15 @@ compensation at the paper's delays, and summarise as in Table S2."""
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from teleoplog.analysis.tables import table_s2
+from teleoplog.atomic import write_text_atomically
 from teleoplog.batch import JobResult, check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
 from teleoplog.errors import TeleoplogError
@@ -23,16 +25,6 @@ DEMO_ONSET_SPEED = 0.02
 """m/s: the sample logs' resting hands stay below 1.3 cm/s and every motion passes 2 cm/s
 within 0.5 s of its start, so motions are detected from 2 cm/s on (the library's default
 too; noisier recordings need more)."""
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    """Write a temporary file beside ``path`` and rename it: never a half-written file."""
-    temporary = path.with_name(path.name + ".partial")
-    with open(temporary, "w") as stream:
-        stream.write(text)
-        stream.flush()
-        os.fsync(stream.fileno())
-    os.replace(temporary, path)
 
 
 def sample_logs_dir() -> Path:
@@ -61,6 +53,10 @@ class DemoResult:
     results: dict[str, list[JobResult]] = field(default_factory=dict)
     recognised: int = 0
     motions: int = 0
+    table_vs_operator: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """Table S2 against the operator's own stream (the IK's own error included)."""
+    undelayed_rms: dict[str, float] = field(default_factory=dict)
+    """Per channel: the robot's own error without any delay (zero without the IK)."""
 
 
 def train_demo_model(logs: Path, out: Path) -> Path:
@@ -104,13 +100,21 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
     delayed = [r.value for r in results["delayed"]]
     channels = list(compensated[0]["feedback_rms"])
     table = table_s2(compensated, delayed, channels)
+    vs_operator = table_s2(compensated, delayed, channels, key="feedback_rms_vs_operator")
     truth = [r.job.source.parent.name for r in results["compensated"]]
     recognised = sum(1 for s, task in zip(compensated, truth, strict=True) if s["task"] == task)
-    _write_atomically(out / "table_s2.json", json.dumps(table, indent=2))
+    write_text_atomically(out / "table_s2.json", json.dumps(table, indent=2))
+    write_text_atomically(out / "table_s2_vs_operator.json", json.dumps(vs_operator, indent=2))
     if on_stage:
         on_stage("writing the Rerun recording of one compensated motion", 0)
     recording = write_demo_recording(results["compensated"], out)
-    return DemoResult(model, table, recording, results, recognised, len(compensated))
+    return DemoResult(model, table, recording, results, recognised, len(compensated),
+                      vs_operator, _undelayed_rms(compensated, channels))
+
+
+def _undelayed_rms(summaries: list[dict[str, Any]], channels: list[str]) -> dict[str, float]:
+    """Per channel, the mean over motions of the robot's own error without delay."""
+    return {c: float(np.mean([s["undelayed_rms"][c] for s in summaries])) for c in channels}
 
 
 def write_demo_recording(results: list[JobResult], out: Path) -> Path:

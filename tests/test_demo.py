@@ -9,6 +9,8 @@ from pathlib import Path
 
 from rerun.chunk import RrdReader
 
+from teleoplog.channels import HAND_CHANNELS
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -18,11 +20,22 @@ def test_demo_trains_replays_and_summarises(tmp_path):
                           cwd=ROOT, capture_output=True, text=True, timeout=600,
                           env={"PYTHONPATH": f"{ROOT}:{ROOT / 'cli'}", "PATH": "/usr/bin:/bin"})
     assert done.returncode == 0, done.stderr[-2000:]
-    assert "Feedback RMS against the operator's motion" in done.stdout
+    assert "Feedback RMS against the non-delayed motion" in done.stdout
+    assert "task recognised in 41/41 test motions" in done.stdout
     assert "Traceback" not in done.stderr
+    # Issue 7's criterion with the whole-body IK (the demo runs it): against the robot's
+    # own motion without delay (Table S2's non-delayed trajectory), every hand coordinate
+    # at most 0.3x and every channel below 1.
     table = json.loads((out / "table_s2.json").read_text())
-    for channel in ("r_hand_x", "r_hand_y", "r_hand_z"):
-        assert table[channel]["ratio"] < 1.0, (channel, table[channel])
+    hands = {c: round(table[c]["ratio"], 3) for c in HAND_CHANNELS}
+    assert all(ratio <= 0.3 for ratio in hands.values()), hands
+    worse = {c: round(row["ratio"], 3) for c, row in table.items() if not row["ratio"] < 1.0}
+    assert not worse, f"compensation is not better on {worse}"
+    # Against the operator's own stream the IK's own error is counted too; the hands,
+    # which the IK follows to a millimetre, keep the same ratio.
+    vs_operator = json.loads((out / "table_s2_vs_operator.json").read_text())
+    for channel in HAND_CHANNELS:
+        assert abs(vs_operator[channel]["ratio"] - table[channel]["ratio"]) < 0.05
     assert len(list((out / "compensated").rglob("*.mcap"))) == 41
     assert len(list((out / "delayed").rglob("*.mcap"))) == 41
     assert RrdReader(out / "demo.rrd").recordings()

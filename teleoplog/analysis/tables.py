@@ -17,12 +17,16 @@ def _stats(values: Sequence[float]) -> dict[str, float]:
 
 
 def table_s2(compensated: Sequence[Mapping[str, Any]], delayed: Sequence[Mapping[str, Any]],
-             channels: Sequence[str]) -> dict[str, dict[str, Any]]:
-    """Per channel: mean +- std over motions of the feedback RMS with and without compensation."""
+             channels: Sequence[str], key: str = "feedback_rms") -> dict[str, dict[str, Any]]:
+    """Per channel: mean +- std over motions of the feedback RMS with and without compensation.
+
+    ``key`` is the replay summary's figure: ``feedback_rms`` (against the non-delayed
+    trajectory, as in the paper) or ``feedback_rms_vs_operator``.
+    """
     table = {}
     for channel in channels:
-        with_c = _stats([s["feedback_rms"][channel] for s in compensated])
-        without = _stats([s["feedback_rms"][channel] for s in delayed])
+        with_c = _stats([s[key][channel] for s in compensated])
+        without = _stats([s[key][channel] for s in delayed])
         ratio = with_c["mean"] / without["mean"] if without["mean"] > 0 else float("nan")
         table[channel] = {"compensation": with_c, "no_compensation": without, "ratio": ratio,
                           "unit": "m" if is_cartesian(channel) else "rad"}

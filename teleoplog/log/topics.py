@@ -28,6 +28,11 @@ CONTROLLER_REFERENCE = "/controller/reference"
 ROBOT_ACHIEVED = "/robot/achieved"
 """ReferenceVector. The reference channels as the robot achieved them (IK forward kinematics)."""
 
+ROBOT_UNDELAYED = "/robot/undelayed"
+"""ReferenceVector. The reference channels as the robot would achieve them with no delay:
+the robot side driven by OPERATOR_REFERENCE directly (Table S2's non-delayed trajectory);
+stamps of OPERATOR_REFERENCE. Written when the replay runs the IK."""
+
 ROBOT_STATUS = "/robot/status"
 """RobotStatus. Fallen flag, foot contact forces, relaxed IK constraints."""
 

@@ -134,17 +134,22 @@ class Receiver:
                        np.asarray(values)[deliveries.index])
 
     # -- per tick ------------------------------------------------------------------
-    def poll(self, now_ns: int) -> Observations:
-        """Hand over what arrived up to ``now_ns`` (inclusive), sorted by send stamp."""
-        fresh: list[tuple[int, int, int, int, int, np.ndarray]] = []
-        while self._pending and self._pending[0][0] <= now_ns:
-            item = heapq.heappop(self._pending)
+    def _arrivals(self, now_ns: int) -> list[tuple[int, int, int, int, int, np.ndarray, bool]]:
+        """Unique packets arrived up to ``now_ns``, sorted by send stamp, with their late flag:
+        (arrive, order, seq, send, receive, values, late); updates the counts and latest."""
+        pending = self._pending
+        if not pending or pending[0][0] > now_ns:
+            return []
+        fresh = []
+        seen = self._seen
+        while pending and pending[0][0] <= now_ns:
+            item = heapq.heappop(pending)
             seq = item[2]
             self._received += 1
-            if seq in self._seen:
+            if seq in seen:
                 self._duplicates += 1
                 continue
-            self._seen.add(seq)
+            seen.add(seq)
             if self._max_seq is not None and seq < self._max_seq:
                 self._reordered += 1
             self._max_seq = seq if self._max_seq is None else max(self._max_seq, seq)
@@ -153,21 +158,32 @@ class Receiver:
                 self._in_range += 1
             fresh.append(item)
         fresh.sort(key=lambda item: (item[3], item[2]))
-        k = len(fresh)
+        previous = self._latest
+        latest_send = previous.send_ns if previous is not None else None
+        marked = [(*item, latest_send is not None and item[3] < latest_send) for item in fresh]
+        self._late += sum(1 for item in marked if item[6])
+        if marked and (previous is None or marked[-1][3] > previous.send_ns):
+            _, _, seq, send, receive, values, _ = marked[-1]
+            self._latest = Observation(seq, send, receive, receive - send, values)
+        return marked
+
+    def poll(self, now_ns: int) -> Observations:
+        """Hand over what arrived up to ``now_ns`` (inclusive), sorted by send stamp."""
+        fresh = self._arrivals(now_ns)
         seq = np.array([f[2] for f in fresh], dtype=np.int64)
         send = np.array([f[3] for f in fresh], dtype=np.int64)
         arrive = np.array([f[0] for f in fresh], dtype=np.int64)
         receive = np.array([f[4] for f in fresh], dtype=np.int64)
-        values = (np.stack([f[5] for f in fresh]) if k
+        values = (np.stack([f[5] for f in fresh]) if fresh
                   else np.zeros((0, len(self.names))))
-        previous = self._latest
-        late = (send < previous.send_ns) if previous is not None else np.zeros(k, dtype=bool)
-        self._late += int(np.count_nonzero(late))
-        if k and (previous is None or send[-1] > previous.send_ns):
-            self._latest = Observation(int(seq[-1]), int(send[-1]), int(receive[-1]),
-                                       int(receive[-1] - send[-1]), values[-1])
+        late = np.array([f[6] for f in fresh], dtype=bool)
         return Observations(self.names, seq, send, arrive, receive, receive - send, values,
                             late, self._latest)
+
+    def poll_list(self, now_ns: int) -> list[Observation]:
+        """:meth:`poll` as a list of observations (no arrays: the replay loop's fast path)."""
+        return [Observation(seq, send, receive, receive - send, values)
+                for _, _, seq, send, receive, values, _ in self._arrivals(now_ns)]
 
     @property
     def latest(self) -> Observation | None:

@@ -18,6 +18,7 @@ from teleoplog.replay.loop import ReplayResult, run_replay
 from teleoplog.replay.output import write_replay
 from teleoplog.replay.robot_side import make_robot_side
 from teleoplog.replay.stream import read_operator_stream
+from teleoplog.replay.undelayed import undelayed_trajectory
 from teleoplog.timebase import NS_PER_S
 
 
@@ -33,17 +34,33 @@ def load_model(model_path: Path | None, predictor: str):
     return ProMPModel.load(model_path)
 
 
+def _rms_or_none(rms: np.ndarray, channels: tuple[str, ...]) -> dict[str, float | None]:
+    return {c: v if np.isfinite(v) else None  # None: the feedback never met the motion
+            for c, v in rms_by_channel(rms, channels).items()}
+
+
 def summarize_result(result: ReplayResult) -> dict[str, Any]:
-    """Figures of a replay: feedback RMS per channel (Table S2), modes, network counts."""
+    """Figures of a replay: feedback RMS per channel (Table S2), modes, network counts.
+
+    ``feedback_rms`` is against the non-delayed trajectory (Table S2): the robot side
+    driven without delay (:mod:`teleoplog.replay.undelayed`; the operator's stream
+    without the IK); ``feedback_rms_vs_operator`` against the operator's own stream; and
+    ``undelayed_rms`` is the robot's own error without delay (zero without the IK).
+    """
     ideal = result.ideal
-    rms = tracking_rms(ideal.stamps_ns, ideal.values, result.feedback_ns, result.feedback)
+    undelayed = result.undelayed if result.undelayed is not None else ideal.values
+    rms = tracking_rms(ideal.stamps_ns, undelayed, result.feedback_ns, result.feedback)
+    vs_operator = tracking_rms(ideal.stamps_ns, ideal.values, result.feedback_ns,
+                               result.feedback)
+    own = np.sqrt(np.mean((undelayed - ideal.values) ** 2, axis=0))
     modes = result.ticks.modes
     tasks = [t for t in result.ticks.tasks if t]
     stats = result.receiver_stats
     return {
         "ticks": len(result.ticks.tick_ns),
-        "feedback_rms": {c: v if np.isfinite(v) else None  # None: never met the motion
-                         for c, v in rms_by_channel(rms, result.channels).items()},
+        "feedback_rms": _rms_or_none(rms, result.channels),
+        "feedback_rms_vs_operator": _rms_or_none(vs_operator, result.channels),
+        "undelayed_rms": _rms_or_none(own, result.channels),
         "task": max(set(tasks), key=tasks.count) if tasks else None,
         "final_task": tasks[-1] if tasks else None,
         "modes": {m: modes.count(m) for m in sorted(set(modes))},
@@ -73,6 +90,10 @@ def replay_log(
     predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
     robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model)
     result = run_replay(stream, predictor, robot, config, progress)
+    if config.ik:
+        without_network = make_robot_side(config.robot_side, config.ik, channels,
+                                          config.robot_model, cameras=False)
+        result.undelayed = undelayed_trajectory(result.ideal, without_network)
     summary = summarize_result(result)
     if out is not None:
         inputs = [source] + ([model_path] if model_path is not None else [])

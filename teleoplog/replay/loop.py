@@ -75,6 +75,9 @@ class ReplayResult:
     receiver_stats: ReceiverStats
     feedback_ns: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     feedback: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    undelayed: np.ndarray | None = None
+    """The robot side driven by the ideal stream with no network (Table S2's non-delayed
+    trajectory, on the ideal stream's stamps); None without the IK (it is the stream)."""
 
 
 def forward_channel(config: ReplayConfig) -> ForwardChannel:
@@ -136,9 +139,8 @@ def run_replay(
     every = config.controller_every
     dt = tick_ns / NS_PER_S
     for i, now in enumerate(ticks.tolist()):
-        arrived = receiver.poll(now)
-        observations = [Observation(int(s), int(r), v) for s, r, v in
-                        zip(arrived.send_ns, arrived.receive_ns, arrived.values, strict=True)]
+        observations = [Observation(p.send_ns, p.receive_ns, p.values)
+                        for p in receiver.poll_list(now)]
         output = predictor.step(now, observations, int(tau_b[i]))
         if i % every == 0:
             if output.reference is not None:

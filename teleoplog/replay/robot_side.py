@@ -112,11 +112,12 @@ class SimulatedRobot(KinematicRobot):
     simulated base pose, so a robot that sways or falls shows it in the feedback.
     """
 
-    def __init__(self, channels: Sequence[str], model_name: str) -> None:
+    def __init__(self, channels: Sequence[str], model_name: str, cameras: bool = True) -> None:
         super().__init__(channels, model_name)
         from teleoplog.sim.simulator import RobotSimulator
 
         self.sim = RobotSimulator()
+        self.cameras = cameras
         rate = self.sim.config.cameras.rate_hz
         self._camera_every = max(1, int(round(100.0 / rate)))
         self._ticks = 0
@@ -130,7 +131,7 @@ class SimulatedRobot(KinematicRobot):
     def _camera_images(self) -> list[tuple[str, bytes, str]]:
         from teleoplog.sim.encoding import encode_frame
 
-        if not self.sim.cameras_available:
+        if not (self.cameras and self.sim.cameras_available):
             return []
         image_format = self.sim.config.cameras.image_format
         return [(name, *encode_frame(frame, image_format))
@@ -168,10 +169,11 @@ class SimulatedRobot(KinematicRobot):
         return tick
 
 
-def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str):
-    """The robot side named by a replay configuration."""
+def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str,
+                    cameras: bool = True):
+    """The robot side named by a replay configuration (``cameras``: the simulated one's)."""
     if not ik:
         return ReferenceRobot(channels)
     if kind == "simulated":
-        return SimulatedRobot(channels, model_name)
+        return SimulatedRobot(channels, model_name, cameras)
     return KinematicRobot(channels, model_name)

@@ -33,10 +33,12 @@ SOURCE_COLORS: dict[str, tuple[int, int, int]] = {
     "commanded": (60, 130, 240),
     "achieved": (170, 90, 220),
     "feedback": (30, 210, 220),
+    "undelayed": (150, 150, 150),
 }
 """One colour per stream, the same in the 3D view and in every plot."""
 COLOR_NAMES: dict[str, str] = {"ideal": "green", "delayed": "red", "predicted": "orange",
-                               "commanded": "blue", "achieved": "purple", "feedback": "cyan"}
+                               "commanded": "blue", "achieved": "purple", "feedback": "cyan",
+                               "undelayed": "grey"}
 """The names of SOURCE_COLORS, for colour keys."""
 COLOR_KEY = ", ".join(f"{COLOR_NAMES[s]} {s}" for s in SOURCE_COLORS)
 
@@ -47,6 +49,7 @@ SOURCE_LABELS: dict[str, str] = {
     "commanded": "commanded (/controller/reference)",
     "achieved": "achieved (robot, /robot/achieved)",
     "feedback": "feedback (seen by the operator, /operator/feedback)",
+    "undelayed": "undelayed (the robot without delay, /robot/undelayed)",
 }
 
 ERROR_SOURCES: tuple[str, ...] = ("delayed", "commanded", "feedback")

@@ -114,8 +114,9 @@ def log_channel_series(recording: rr.RecordingStream, source: str, columns: Colu
 def errors_against_ideal(ideal: Columns, seen: Columns) -> Columns:
     """``seen`` minus the ideal reference interpolated at its stamps, where the ideal exists.
 
-    For the feedback this is the operator-side tracking error of Table S2 (what the
-    operator sees against what the operator does at the same instant).
+    For the feedback this is what the operator sees against what the operator does at the
+    same instant (the summary's ``feedback_rms_vs_operator``; with the IK, Table S2's
+    ``feedback_rms`` compares with the robot's motion without delay, ``/robot/undelayed``).
     """
     seen = _finite_rows(seen)
     inside = (seen.stamps_ns >= ideal.stamps_ns[0]) & (seen.stamps_ns <= ideal.stamps_ns[-1])

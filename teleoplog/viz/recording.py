@@ -68,7 +68,7 @@ def _summary_markdown(data: ReplayData, robot_note: str) -> str:
         lines.append(f"- recognised task: {reader_summary['task']}")
     rms = reader_summary.get("feedback_rms")
     if isinstance(rms, dict):
-        lines.append("- feedback RMS vs ideal (Table S2): " + ", ".join(
+        lines.append("- feedback RMS vs the non-delayed motion (Table S2): " + ", ".join(
             f"{k} {1000 * rms[k]:.1f} mm" for k in CARTESIAN_CHANNELS
             if isinstance(rms.get(k), float) and rms[k] == rms[k]))
     packets = reader_summary.get("packets")

@@ -28,6 +28,7 @@ REFERENCE_STREAMS: dict[str, str] = {
     "commanded": tp.CONTROLLER_REFERENCE,
     "achieved": tp.ROBOT_ACHIEVED,
     "feedback": tp.OPERATOR_FEEDBACK,
+    "undelayed": tp.ROBOT_UNDELAYED,
 }
 """The reference-vector streams of a replay by role, in the order they are drawn."""
 

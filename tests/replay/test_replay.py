@@ -17,7 +17,7 @@ from teleoplog_cli.main import cli
 REPLAY_TOPICS = {tp.OPERATOR_REFERENCE, tp.RECEIVED_PACKETS, tp.PREDICTOR_STATE,
                  tp.PREDICTOR_DELAYED, tp.PREDICTOR_PREDICTED, tp.CONTROLLER_REFERENCE,
                  tp.ROBOT_ACHIEVED, tp.OPERATOR_FEEDBACK, tp.ROBOT_JOINT_STATES, tp.TF,
-                 tp.ROBOT_STATUS}
+                 tp.ROBOT_STATUS, tp.ROBOT_UNDELAYED}
 
 
 @pytest.fixture(scope="module")
@@ -58,6 +58,30 @@ def test_compensation_beats_the_delayed_robot(compensated, sample_model, test_lo
     assert with_prediction["task"] == "reach_bottle_table"
     for channel in ("r_hand_x", "r_hand_y", "r_hand_z"):
         assert with_prediction["feedback_rms"][channel] < without["feedback_rms"][channel]
+
+
+def test_the_non_delayed_trajectory_is_the_robot_driven_without_network(compensated, test_log):
+    out, result, summary = compensated
+    from teleoplog.replay.robot_side import KinematicRobot
+    from teleoplog.replay.undelayed import undelayed_trajectory
+
+    robot = KinematicRobot(result.channels, ReplayConfig().robot_model)
+    again = undelayed_trajectory(result.ideal, robot)
+    assert np.array_equal(again, result.undelayed)
+    written = LogReader(out).columns(tp.ROBOT_UNDELAYED)
+    assert np.array_equal(written.stamps_ns, result.ideal.stamps_ns)
+    assert np.allclose(written.values, result.undelayed)
+    # The IK follows the hands to millimetres without delay, the weak postures less well.
+    own = summary["undelayed_rms"]
+    assert max(own[c] for c in HAND_CHANNELS) < 0.005
+    assert summary["feedback_rms"] != summary["feedback_rms_vs_operator"]
+
+
+def test_without_ik_the_non_delayed_trajectory_is_the_operator_stream(sample_model, test_log):
+    result, summary = replay_log(test_log, None, sample_model, ReplayConfig(ik=False))
+    assert result.undelayed is None
+    assert summary["feedback_rms"] == summary["feedback_rms_vs_operator"]
+    assert set(summary["undelayed_rms"].values()) == {0.0}
 
 
 def test_operator_sees_a_constant_backward_delay(compensated):

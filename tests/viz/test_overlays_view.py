@@ -42,8 +42,9 @@ def test_tick_streams_sit_on_the_tick_timeline(rrd_ik, reader_ik):
 
 
 def test_feedback_errors_give_the_replay_summary_rms(rrd_ik, reader_ik):
-    """The logged feedback error is Table S2's: its RMS is the replay's own feedback RMS."""
-    summary = reader_ik.metadata_value("replay", "feedback_rms")
+    """The logged feedback error is against the operator's stream: its RMS is the replay's
+    own feedback RMS against the operator."""
+    summary = reader_ik.metadata_value("replay", "feedback_rms_vs_operator")
     ideal = reader_ik.columns("/operator/reference")
     feedback = reader_ik.columns("/operator/feedback")
     expected = tracking_rms(ideal.stamps_ns, ideal.values, feedback.stamps_ns, feedback.values)

@@ -115,6 +115,22 @@ def _cm(value: float | None) -> str:
     return "n/a" if value is None or not math.isfinite(value) else f"{value * 100:.2f}"
 
 
+def _operator_line(result) -> str:
+    """Against the operator's own stream: the channels the IK cannot follow even undelayed."""
+    worst = max(result.undelayed_rms, key=result.undelayed_rms.get)
+    if result.undelayed_rms[worst] == 0.0:
+        return "(no IK: the non-delayed motion is the operator's own)"
+    from teleoplog.channels import is_cartesian
+
+    ratios = [row["ratio"] for row in result.table_vs_operator.values()]
+    error = result.undelayed_rms[worst]
+    amount = f"{error * 100:.2f} cm" if is_cartesian(worst) else f"{error:.3f} rad"
+    return (f"(the non-delayed motion is the robot's without delay; the IK alone is off the "
+            f"operator's stream by up to {amount} on {worst}; "
+            f"against the operator's stream the ratios are {min(ratios):.2f}-{max(ratios):.2f}: "
+            f"table_s2_vs_operator.json)")
+
+
 @click.group()
 def batch() -> None:
     """Run a command over every log of folders, in parallel."""
@@ -184,8 +200,9 @@ def demo(out: Path, workers: int, seed: int) -> None:
     result = run_demo(out, workers=workers, seed=seed, progress=progress, on_stage=on_stage)
     if "bar" in bar_holder:
         bar_holder["bar"].render_finish()
-    click.echo(format_table_s2(result.table, "Feedback RMS against the operator's motion "
-                               "(mean round trip 1.5 s, 41 test motions)"))
+    click.echo(format_table_s2(result.table, "Feedback RMS against the non-delayed motion "
+                               f"(mean round trip 1.5 s, {result.motions} test motions)"))
+    click.echo(_operator_line(result))
     click.echo(f"task recognised in {result.recognised}/{result.motions} test motions; "
                f"outputs in {out}/")
     click.echo(f"open the Rerun recording of one motion: rerun {result.recording}")
