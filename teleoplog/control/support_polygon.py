@@ -9,6 +9,8 @@ moves every edge inward by that distance.
 
 from __future__ import annotations
 
+import functools
+import os
 import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 
@@ -129,22 +131,35 @@ def foot_footprint(urdf_path: str, foot_link: str, sole_from_foot: pin.SE3) -> n
 def _collision_box(urdf_path: str, link_name: str) -> tuple[np.ndarray, pin.SE3] | None:
     """(size, origin) of the first <box> collision of a link in a URDF, or None."""
     try:
+        modified_ns = os.stat(urdf_path).st_mtime_ns
+    except OSError:
+        return None
+    box = _collision_boxes(urdf_path, modified_ns).get(link_name)
+    if box is None:
+        return None
+    size, xyz, rpy = (np.array(v) for v in box)
+    return size, pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
+
+
+@functools.lru_cache(maxsize=8)
+def _collision_boxes(urdf_path: str, modified_ns: int) -> dict[str, tuple[tuple[float, ...], ...]]:
+    """Per link, (size, xyz, rpy) of its first <box> collision; parsed once per URDF version
+    (every IK reset needs the feet's: parsing the iCub URDF takes ~5 ms)."""
+    try:
         root = ElementTree.parse(urdf_path).getroot()
     except (OSError, ElementTree.ParseError):
-        return None
+        return {}
+    boxes = {}
     for link in root.iter("link"):
-        if link.get("name") != link_name:
-            continue
         for collision in link.iter("collision"):
             box = collision.find("geometry/box")
             if box is None:
                 continue
-            size = np.array([float(v) for v in box.get("size", "0 0 0").split()])
             origin = collision.find("origin")
-            xyz = np.zeros(3)
-            rpy = np.zeros(3)
+            xyz, rpy = "0 0 0", "0 0 0"
             if origin is not None:
-                xyz = np.array([float(v) for v in origin.get("xyz", "0 0 0").split()])
-                rpy = np.array([float(v) for v in origin.get("rpy", "0 0 0").split()])
-            return size, pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
-    return None
+                xyz, rpy = origin.get("xyz", "0 0 0"), origin.get("rpy", "0 0 0")
+            boxes.setdefault(link.get("name"), tuple(
+                tuple(float(v) for v in text.split())
+                for text in (box.get("size", "0 0 0"), xyz, rpy)))
+    return boxes

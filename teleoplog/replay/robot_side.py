@@ -9,13 +9,17 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 FRAME_NAMES = ("root_link", "r_hand", "l_hand", "head", "l_sole", "r_sole")
 SETTLED_RAD = 1e-6
 """The settling before a replay stops once no joint moves more than this in a tick."""
+SETTLED_CACHE_SIZE = 64
+_SETTLED: dict[tuple[str, tuple[str, ...], bytes], tuple[np.ndarray, RobotTick]] = {}
+"""Settled configurations by (model, channels, first reference): a replay and its
+undelayed pass, or the replays of one log under several networks, settle identically."""
 
 
 @dataclass
@@ -89,6 +93,18 @@ class KinematicRobot:
         )
 
     def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
+        key = (self.robot.name, self.channels, np.asarray(initial_reference, np.float64).tobytes())
+        settled = _SETTLED.get(key)
+        if settled is None:
+            settled = _SETTLED[key] = self._settle(initial_reference)
+            while len(_SETTLED) > SETTLED_CACHE_SIZE:
+                _SETTLED.pop(next(iter(_SETTLED)))
+        self._settled_q, tick = settled
+        self.ik.reset(self._settled_q)
+        return replace(tick)
+
+    def _settle(self, initial_reference: np.ndarray) -> tuple[np.ndarray, RobotTick]:
+        """The configuration the IK settles to from home on the first reference."""
         self.ik.reset()
         result, previous = None, None
         for _ in range(self.SETTLE_TICKS):
@@ -97,9 +113,7 @@ class KinematicRobot:
             if previous is not None and np.max(np.abs(result.q - previous)) < SETTLED_RAD:
                 break
             previous = result.q.copy()
-        self._settled_q = np.array(self.ik.q)
-        self.ik.reset(self._settled_q)
-        return self._tick(result)
+        return np.array(self.ik.q), self._tick(result)
 
     def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
         return self._tick(self.ik.step(reference, self.channels, dt=dt))

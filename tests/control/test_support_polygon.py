@@ -43,3 +43,29 @@ def test_feet_polygon_at_home(robot):
     com = robot.center_of_mass(q)
     assert polygon.shrunk(0.02).contains(com[:2])
     assert polygon.contains([0.0, 0.0])  # between the feet is inside the hull
+
+
+def test_foot_footprint_is_read_again_when_the_urdf_changes(tmp_path):
+    import os
+
+    import pinocchio as pin
+
+    from teleoplog.control.support_polygon import DEFAULT_FOOTPRINT, foot_footprint
+
+    urdf = tmp_path / "robot.urdf"
+
+    def write(size: str, when_ns: int) -> None:
+        urdf.write_text(f"""<robot name="r"><link name="l_foot"><collision>
+            <origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="{size}"/></geometry>
+            </collision></link></robot>""")
+        os.utime(urdf, ns=(when_ns, when_ns))
+
+    write("0.2 0.1 0.01", 1_000_000_000)
+    first = foot_footprint(str(urdf), "l_foot", pin.SE3.Identity())
+    assert np.allclose(np.ptp(first[:, :2], axis=0), [0.2, 0.1])
+    write("0.3 0.1 0.01", 2_000_000_000)
+    second = foot_footprint(str(urdf), "l_foot", pin.SE3.Identity())
+    assert np.allclose(np.ptp(second[:, :2], axis=0), [0.3, 0.1])
+    x0, x1, y0, y1 = DEFAULT_FOOTPRINT
+    missing = foot_footprint(str(urdf), "r_foot", pin.SE3.Identity())
+    assert np.allclose(np.ptp(missing[:, :2], axis=0), [x1 - x0, y1 - y0])

@@ -197,3 +197,22 @@ def test_cli_replay_and_json(tmp_path, test_log):
     assert out.exists() and '"feedback_rms"' in result.output
     missing = CliRunner().invoke(cli, ["replay", str(test_log), "--out", str(out)])
     assert missing.exit_code == 2 and "--model" in missing.output
+
+
+def test_a_cached_settle_is_the_settle_itself(test_log):
+    from teleoplog.replay import robot_side
+    from teleoplog.replay.stream import read_operator_stream
+
+    stream = read_operator_stream(test_log)
+    first = stream.values[0]
+    robot_side._SETTLED.clear()
+    fresh = robot_side.KinematicRobot(stream.channels, ReplayConfig().robot_model)
+    fresh.reset(first)
+    cached = robot_side.KinematicRobot(stream.channels, ReplayConfig().robot_model)
+    cached.reset(first)
+    assert len(robot_side._SETTLED) == 1
+    assert np.array_equal(fresh.ik.q, cached.ik.q)
+    again, _ = cached._settle(first)
+    assert np.array_equal(again, fresh.ik.q)
+    tick_a, tick_b = fresh.step(stream.values[1], 0.01), cached.step(stream.values[1], 0.01)
+    assert np.array_equal(tick_a.achieved, tick_b.achieved)
