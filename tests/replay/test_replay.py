@@ -212,7 +212,8 @@ def test_a_cached_settle_is_the_settle_itself(test_log):
     cached.reset(first)
     assert len(robot_side._SETTLED) == 1
     assert np.array_equal(fresh.ik.q, cached.ik.q)
-    again, _ = cached._settle(first)
-    assert np.array_equal(again, fresh.ik.q)
+    (settled_q, _), = robot_side._SETTLED.values()
+    again, _ = robot_side.KinematicRobot(stream.channels, ReplayConfig().robot_model)._settle(first)
+    assert np.array_equal(again, settled_q)
     tick_a, tick_b = fresh.step(stream.values[1], 0.01), cached.step(stream.values[1], 0.01)
     assert np.array_equal(tick_a.achieved, tick_b.achieved)
