@@ -21,6 +21,7 @@ from teleoplog.log import types as t
 from teleoplog.log.topics import OPERATOR_REFERENCE, OPERATOR_SEGMENTS, ROBOT_JOINT_STATES
 from teleoplog.promp.segmentation import SegmentationConfig
 from teleoplog.promp.training import TrainConfig, train_model
+from tests.retarget.mvn_streams import STANDING
 
 ROOT = Path(__file__).resolve().parents[2]
 SAMPLES = ROOT / "sample_logs" / "multiple-tasks"
@@ -190,25 +191,11 @@ def make_models(folder: Path) -> dict[str, Path]:
 
 
 # -- human (Xsens) and joint logs -----------------------------------------------------------
-_STANDING = {
-    "Pelvis": (0.0, 0.0, 1.0), "L5": (0.0, 0.0, 1.1), "L3": (0.0, 0.0, 1.2),
-    "T12": (0.0, 0.0, 1.3), "T8": (0.0, 0.0, 1.4), "Neck": (0.0, 0.0, 1.55),
-    "Head": (0.0, 0.0, 1.65),
-}
-for _side, _y in (("Right", -1.0), ("Left", 1.0)):
-    _STANDING |= {
-        f"{_side}Shoulder": (0.0, 0.05 * _y, 1.5), f"{_side}UpperArm": (0.0, 0.18 * _y, 1.5),
-        f"{_side}ForeArm": (0.0, 0.18 * _y, 1.2), f"{_side}Hand": (0.0, 0.18 * _y, 0.95),
-        f"{_side}UpperLeg": (0.0, 0.09 * _y, 0.95), f"{_side}LowerLeg": (0.0, 0.09 * _y, 0.5),
-        f"{_side}Foot": (0.0, 0.09 * _y, 0.1), f"{_side}Toe": (0.15, 0.09 * _y, 0.02),
-    }
-
-
 def write_segment_csv(path: Path, n: int = 60) -> Path:
     """An Xsens pN.csv (161 columns): a standing operator raising the right hand."""
     rows = np.zeros((n, len(XSENS_SEGMENTS), 7))
     for i, name in enumerate(XSENS_SEGMENTS):
-        rows[:, i, :3] = _STANDING[name]
+        rows[:, i, :3] = STANDING[name]
         rows[:, i, 3] = 180.0 / np.pi  # quaternion w = 1, times 180/pi as MVN exports it
     rows[:, XSENS_SEGMENTS.index("RightHand"), 0] += np.linspace(0.0, 0.2, n)
     path.parent.mkdir(parents=True, exist_ok=True)
