@@ -38,6 +38,7 @@ from teleoplog.analysis.ahead import (
 )
 from teleoplog.analysis.feedback import (
     grouped_table_s2,
+    motion_groups,
     replay_modes,
     run_feedback_replays,
     run_sweep,
@@ -376,15 +377,6 @@ def _training_motions(model: ProMPModel, train_paths: Sequence[Path] | None,
     return motions
 
 
-def _group_indices(motions: Sequence[EvalMotion], grouping: str) -> dict[str, list[int]]:
-    groups: dict[str, list[int]] = {}
-    for index, motion in enumerate(motions):
-        groups.setdefault(motion.group(grouping), []).append(index)
-    if len(groups) > 1:
-        groups[ALL] = list(range(len(motions)))
-    return groups
-
-
 def _s1(report: EvalReport, motions: Sequence[EvalMotion], forecaster: ProMPForecaster,
         grouping: str, tick: Tick | None) -> None:
     per_motion, correct = [], []
@@ -399,7 +391,7 @@ def _s1(report: EvalReport, motions: Sequence[EvalMotion], forecaster: ProMPFore
     if short:
         report.notes.append(f"Table S1: {short} motion(s) shorter than the recognition "
                             f"window have no 'recognition' entry")
-    for group, indices in _group_indices(motions, grouping).items():
+    for group, indices in motion_groups(motions, grouping).items():
         report.table_s1[group] = table_s1([per_motion[i] for i in indices],
                                           forecaster.model.channels)
         report.recognition[group] = {

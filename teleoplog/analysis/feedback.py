@@ -79,16 +79,21 @@ def run_feedback_replays(motions: Sequence[EvalMotion], model_path: Path,
     return {label: _values(results[a:b]) for label, (a, b) in spans.items()}
 
 
-def grouped_table_s2(motions: Sequence[EvalMotion], summaries: Mapping[str, Sequence[dict]],
-                     channels: Sequence[str], grouping: str) -> dict[str, dict[str, Any]]:
-    """Table S2 per group of motions (scenario, task or all), plus ``all`` if several."""
+def motion_groups(motions: Sequence[EvalMotion], grouping: str) -> dict[str, list[int]]:
+    """Indices of the motions in each group (scenario, task or all), plus ``all`` if several."""
     groups: dict[str, list[int]] = {}
     for index, motion in enumerate(motions):
         groups.setdefault(motion.group(grouping), []).append(index)
     if len(groups) > 1:
         groups[ALL] = list(range(len(motions)))
+    return groups
+
+
+def grouped_table_s2(motions: Sequence[EvalMotion], summaries: Mapping[str, Sequence[dict]],
+                     channels: Sequence[str], grouping: str) -> dict[str, dict[str, Any]]:
+    """Table S2 per group of motions (scenario, task or all), plus ``all`` if several."""
     table = {}
-    for name, indices in groups.items():
+    for name, indices in motion_groups(motions, grouping).items():
         compensated = [summaries["compensated"][i] for i in indices]
         delayed = [summaries["delayed"][i] for i in indices]
         table[name] = table_s2(compensated, delayed, channels)
@@ -99,13 +104,8 @@ def replay_modes(motions: Sequence[EvalMotion], summaries: Mapping[str, Sequence
                  grouping: str) -> dict[str, dict[str, Any]]:
     """How the compensated replays went, per group: the mean share of ticks in each
     predictor mode and how often the replay's main task was the motion's own."""
-    groups: dict[str, list[int]] = {}
-    for index, motion in enumerate(motions):
-        groups.setdefault(motion.group(grouping), []).append(index)
-    if len(groups) > 1:
-        groups[ALL] = list(range(len(motions)))
     table = {}
-    for name, indices in groups.items():
+    for name, indices in motion_groups(motions, grouping).items():
         runs = [summaries["compensated"][i]["modes"] for i in indices]
         names = sorted({mode for modes in runs for mode in modes})
         share = {mode: float(np.mean([modes.get(mode, 0) / max(sum(modes.values()), 1)
