@@ -348,7 +348,10 @@ def render_results(reports: dict[str, EvalReport], figures: dict[str, str], comm
                   f"Task recognised correctly (ours): {recognised}.", ""]
     lines += ["## Table S2: feedback error with and without compensation (Multiple Tasks)",
               "", "RMS against the non-delayed trajectory of what the operator sees, mean ± "
-              "std over test motions, mean round trip 1.5 s. Ratio: compensated / delayed.",
+              "std over test motions, mean round trip 1.5 s. Ratio: compensated / delayed. "
+              "With the whole-body IK the non-delayed trajectory is the robot's own motion "
+              "without delay (`/robot/undelayed`): what the IK cannot follow even then is "
+              "not counted as delay error (`docs/predictor.md` compares both).",
               ""]
     for scenario, title in ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING,
                                                              "Bottle reaching")):
