@@ -49,21 +49,14 @@ def _median_us(samples: list[float]) -> float:
 
 
 def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
-    """Per-tick times (us) of WholeBodyIK.step, of its QP solve and of its kinematics."""
+    """Per-tick times (us) of WholeBodyIK.step, of its QP solve and of its kinematics.
+
+    The ticks are timed in a first pass, the QP solves (through a timing wrapper, which
+    would add its own cost to the ticks) in a second one over the same motion.
+    """
     ik = WholeBodyIK(robot, IKConfig())
-    qp_times: list[float] = []
-    solve = ik._qp.solve
-
-    def timed_solve(*args):
-        start = _clock()
-        solution = solve(*args)
-        qp_times.append(_clock() - start)
-        return solution
-
-    ik._qp.solve = timed_solve
     for row in reference[:50]:  # warm-up
         ik.step(row)
-    qp_times.clear()
     step_times = []
     for row in reference:
         start = _clock()
@@ -75,6 +68,22 @@ def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
         start = _clock()
         ik._update_kinematics(q)
         kinematics.append(_clock() - start)
+    ik = WholeBodyIK(robot, IKConfig())
+    qp_times: list[float] = []
+    solve = ik._qp.solve
+
+    def timed_solve(*args):
+        start = _clock()
+        solution = solve(*args)
+        qp_times.append(_clock() - start)
+        return solution
+
+    ik._qp.solve = timed_solve
+    for row in reference[:50]:
+        ik.step(row)
+    qp_times.clear()
+    for row in reference:
+        ik.step(row)
     return {
         "step": _median_us(step_times),
         "step_p90": float(np.percentile(step_times, 90) * 1e6),

@@ -34,7 +34,7 @@ import pinocchio as pin
 
 from teleoplog.channels import POSTURE_CHANNELS, REFERENCE_CHANNELS
 from teleoplog.control.config import IKConfig
-from teleoplog.control.limits import joint_velocity_box
+from teleoplog.control.limits import JointVelocityBoxes
 from teleoplog.control.qp import DenseQP, QPSolution
 from teleoplog.control.robot import (
     BASE_FRAME,
@@ -57,6 +57,7 @@ RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.ReferenceFrame.LOCAL
+_sum = np.add.reduce
 
 
 @dataclass(slots=True)
@@ -149,6 +150,7 @@ class WholeBodyIK:
         model = robot.model
         self._model = model
         self._data = model.createData()
+        self._data_com = self._data.com[0]  # a live view of the CoM in data (read per tick)
         # Frame order of every per-tick list: root_link, r_hand, l_hand, head, l_sole, r_sole.
         self._frame_names = (
             BASE_FRAME, *HAND_TASK_FRAMES, HEAD_FRAME, SOLE_FRAMES["l"], SOLE_FRAMES["r"]
@@ -162,17 +164,25 @@ class WholeBodyIK:
         nv = model.nv
         self._nv = nv
         to_model = np.array([robot.joint_names.index(j) for j in robot.model_order])
-        self._lower_limit = robot.lower_position_limits[to_model]
-        self._upper_limit = robot.upper_position_limits[to_model]
-        self._velocity_limit = robot.velocity_limits[to_model]
+        self._joint_boxes = JointVelocityBoxes(
+            robot.lower_position_limits[to_model], robot.upper_position_limits[to_model],
+            robot.velocity_limits[to_model],
+        )
+        # Per-tick buffers, filled in place (a tick allocates only what it returns).
         self._Jt = np.zeros((len(self.layout.cartesian_channels), nv))
         self._row_scale = self.layout.cartesian_row_scale[:, None].copy()
-        self._diagonal = np.diag(self.layout.diagonal)
+        self._negative_row_scale = -self.layout.cartesian_row_scale
+        self._weighted_error = np.zeros(len(self.layout.cartesian_channels))
+        self._H = np.zeros((nv, nv))
+        self._H_diagonal = self._H.reshape(-1)[:: nv + 1]  # a view of H's diagonal
+        self._g = np.zeros(nv)
+        self._joint_velocity = np.zeros(nv - 6)
         self._zmp = self.config.support_method == "zmp"
         self._A = np.zeros((N_EQUALITIES, nv))
         self._b = np.zeros(N_EQUALITIES)
-        self._lower_box = np.full(nv, -np.inf)
+        self._lower_box = np.full(nv, -np.inf)  # the floating base is free
         self._upper_box = np.full(nv, np.inf)
+        self._joint_lower, self._joint_upper = self._lower_box[6:], self._upper_box[6:]
         self.reset()
 
     # -- state ---------------------------------------------------------------------------
@@ -204,6 +214,7 @@ class WholeBodyIK:
         self._support_offsets = shrunk.offsets.copy()
         rows = len(shrunk.offsets) * (2 if self._zmp else 1)
         nv = self._nv
+        self._NJ = np.zeros((len(shrunk.offsets), nv))
         self._C = np.zeros((rows, nv))
         self._lower_in = np.full(rows, -np.inf)
         self._upper_in = np.zeros(rows)
@@ -231,13 +242,17 @@ class WholeBodyIK:
         return self._q.copy()
 
     def _update_kinematics(self, q: np.ndarray) -> None:
-        """Joint Jacobians, the used frames' placements, CoM and its Jacobian: once per tick."""
+        """Joint Jacobians, the used frames' placements, CoM and its Jacobian: once per tick.
+
+        ``jacobianCenterOfMass`` with q runs the forward kinematics and fills the joint
+        Jacobians (``data.J``) as ``computeJointJacobians`` would, to the bit.
+        """
         model, data = self._model, self._data
-        pin.computeJointJacobians(model, data, q)
-        placements = [pin.updateFramePlacement(model, data, f) for f in self._fids]
+        self._Jcom = pin.jacobianCenterOfMass(model, data, q, True)
+        update = pin.updateFramePlacement
+        placements = [update(model, data, f) for f in self._fids]
         self._placements = placements
-        self._Jcom = pin.jacobianCenterOfMass(model, data, True)
-        com = self._com = data.com[0].copy()
+        com = self._com = self._data_com.copy()
         # The forward kinematics on REFERENCE_CHANNELS (what the references are compared to).
         self._achieved = np.concatenate((
             com[:2], placements[0].translation[2:], placements[1].translation,
@@ -267,7 +282,7 @@ class WholeBodyIK:
             )
         index = self._last_index
         canonical = values.copy() if index is None else values[index]
-        if not math.isfinite(canonical.sum()):
+        if not math.isfinite(_sum(canonical)):
             pairs = zip(REFERENCE_CHANNELS, canonical.tolist(), strict=True)
             bad = [c for c, v in pairs if not math.isfinite(v)]
             raise ConfigError(f"IK {what} is not finite on: {', '.join(bad)}")
@@ -309,52 +324,50 @@ class WholeBodyIK:
         desired = start - self._achieved
         desired *= gain
         desired += rdot
-        # Cartesian terms f_i (com_y, waist height, hands), rows scaled by sqrt(w) / L.
-        Jt = self._Jt
+        # Cartesian terms f_i (com_y, waist height, hands), rows scaled by sqrt(w) / L:
+        # H = Jt' Jt + diag(w_j + lambda), g = -Jt' (sqrt(w) / L xdot) - w_j qdot_j^r.
+        Jt, jacobian = self._Jt, pin.getFrameJacobian
         Jt[0] = Jcom[1]
-        Jt[1] = pin.getFrameJacobian(model, data, fids[0], _LWA)[2]
-        Jt[2:5] = pin.getFrameJacobian(model, data, fids[1], _LWA)[:3]
-        Jt[5:8] = pin.getFrameJacobian(model, data, fids[2], _LWA)[:3]
+        Jt[1] = jacobian(model, data, fids[0], _LWA)[2]
+        Jt[2:5] = jacobian(model, data, fids[1], _LWA)[:3]
+        Jt[5:8] = jacobian(model, data, fids[2], _LWA)[:3]
         Jt *= self._row_scale
-        H = Jt.T @ Jt
-        H += self._diagonal
-        g = (desired[1:9] * lay.cartesian_row_scale) @ Jt
+        H = np.matmul(Jt.T, Jt, out=self._H)
+        self._H_diagonal += lay.diagonal
+        weighted = np.multiply(desired[1:9], self._negative_row_scale, out=self._weighted_error)
+        g = np.matmul(weighted, Jt, out=self._g)
         # Postural terms g_j: the posture channels; the untracked joints pulled toward home.
-        joint_velocity = lay.joint_home - q[7:]
+        joint_velocity = np.subtract(lay.joint_home, q[7:], out=self._joint_velocity)
         joint_velocity *= gain
         joint_velocity[lay.posture_slots] = desired[9:]
         joint_velocity *= lay.joint_weight
-        g[6:] += joint_velocity
-        np.negative(g, out=g)
+        g[6:] -= joint_velocity
         # Equalities: both soles held (6D each), com_x.
         A, b = self._A, self._b
         equality_gain = cfg.constraint_gain / dt
-        A[0:6] = pin.getFrameJacobian(model, data, fids[4], _LOCAL)
-        A[6:12] = pin.getFrameJacobian(model, data, fids[5], _LOCAL)
-        b[0:6] = pin.log6(placements[4].actInv(self._sole_references[0])).vector
-        b[6:12] = pin.log6(placements[5].actInv(self._sole_references[1])).vector
-        b[0:12] *= equality_gain
+        A[0:6] = jacobian(model, data, fids[4], _LOCAL)
+        A[6:12] = jacobian(model, data, fids[5], _LOCAL)
+        references = self._sole_references
+        log6 = pin.log6
+        np.multiply(log6(placements[4].actInv(references[0])).vector, equality_gain, out=b[0:6])
+        np.multiply(log6(placements[5].actInv(references[1])).vector, equality_gain, out=b[6:12])
         ci = lay.com_x_channel
         A[12] = Jcom[0]
         b[12] = rdot[ci] + equality_gain * (start[ci] - com[0])
         # Support polygon: linearised CoM (and optionally the ZMP) inside the shrunk hull.
         normals = self._support_normals
         m = len(self._support_offsets)
-        NJ = normals @ Jcom[:2]
-        depth = self._support_offsets - normals @ com[:2]
+        NJ = np.matmul(normals, Jcom[:2], out=self._NJ)
         C, upper_in = self._C, self._upper_in
         np.multiply(NJ, dt, out=C[:m])
-        upper_in[:m] = depth
+        depth = np.subtract(self._support_offsets, normals @ com[:2], out=upper_in[:m])
         if self._zmp:
             lever = com[2] / (cfg.gravity * dt)
             np.multiply(NJ, -lever, out=C[m:])
             upper_in[m:] = depth - lever * (normals @ self._com_velocity[:2])
         # Box: joint velocity bounds and position limits over the step.
         lower_box, upper_box = self._lower_box, self._upper_box
-        joint_velocity_box(
-            q[7:], self._lower_limit, self._upper_limit, self._velocity_limit, dt, cfg.limit_gain,
-            lower_box[6:], upper_box[6:],
-        )
+        self._joint_boxes.fill(q[7:], dt, cfg.limit_gain, self._joint_lower, self._joint_upper)
         # Solve; relax when infeasible (the com_x target outside the polygon skips the try).
         target_x = com[0] + dt * b[12]
         solution: QPSolution | None = None
@@ -374,10 +387,9 @@ class WholeBodyIK:
             else:
                 v = np.zeros(nv)
                 status = "failed"
-        # The solver meets the bounds to its tolerance; make them exact.
-        vj = v[6:]
-        np.minimum(vj, upper_box[6:], out=vj)
-        np.maximum(vj, lower_box[6:], out=vj)
+        # The solver meets the bounds to its tolerance; make them exact (the base's are inf).
+        np.minimum(v, upper_box, out=v)
+        np.maximum(v, lower_box, out=v)
         q_next = pin.integrate(model, q, v * dt)
         if self._zmp:
             self._com_velocity = Jcom @ v

@@ -91,3 +91,35 @@ def joint_velocity_box(
     np.multiply(upper - joint_positions, gain / dt, out=out_upper)
     np.minimum(out_upper, velocity_limit, out=out_upper)
     np.maximum(out_upper, out_lower, out=out_upper)
+
+
+
+class JointVelocityBoxes:
+    """:func:`joint_velocity_box` for fixed limits, into preallocated arrays, per tick.
+
+    The same bounds to the bit, without temporaries (a tick's box is eight in-place
+    operations on the joint vector).
+    """
+
+    def __init__(
+        self, lower: np.ndarray, upper: np.ndarray, velocity_limit: np.ndarray
+    ) -> None:
+        self._lower = np.array(lower, dtype=np.float64)
+        self._upper = np.array(upper, dtype=np.float64)
+        self._velocity_limit = np.array(velocity_limit, dtype=np.float64)
+        self._negative_velocity_limit = -self._velocity_limit
+
+    def fill(
+        self, joint_positions: np.ndarray, dt: float, gain: float,
+        out_lower: np.ndarray, out_upper: np.ndarray,
+    ) -> None:
+        """Write the lower and upper velocity bounds for one step of ``dt``."""
+        rate = gain / dt
+        np.subtract(self._lower, joint_positions, out=out_lower)
+        np.multiply(out_lower, rate, out=out_lower)
+        np.maximum(out_lower, self._negative_velocity_limit, out=out_lower)
+        np.minimum(out_lower, self._velocity_limit, out=out_lower)
+        np.subtract(self._upper, joint_positions, out=out_upper)
+        np.multiply(out_upper, rate, out=out_upper)
+        np.minimum(out_upper, self._velocity_limit, out=out_upper)
+        np.maximum(out_upper, out_lower, out=out_upper)

@@ -14,9 +14,12 @@ import numpy as np
 
 from teleoplog.control.proxsuite_backend import proxsuite
 
+_sum = np.add.reduce
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _MAX_ITER = proxsuite.proxqp.QPSolverOutput.PROXQP_MAX_ITER_REACHED
 _INFEASIBLE = proxsuite.proxqp.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE
+_STATUS_NAMES = {status: status.name for status in proxsuite.proxqp.QPSolverOutput}
+"""The name of each proxsuite status (an enum's ``.name`` is slow to look up per tick)."""
 
 
 @dataclass(slots=True)
@@ -71,7 +74,10 @@ class DenseQP:
         from a poor starting point) is retried once from a cold start.
         """
         if self._initialised:
-            self._qp.update(H, g, A, b, C, lower, upper, lower_box, upper_box)
+            # By keyword: positionally, the binding tries the overload without a box first.
+            self._qp.update(
+                H=H, g=g, A=A, b=b, C=C, l=lower, u=upper, l_box=lower_box, u_box=upper_box
+            )
             solution = self._run()
             if solution.ok or solution.status != _INFEASIBLE.name:
                 if not solution.ok:
@@ -91,10 +97,10 @@ class DenseQP:
         qp.solve()
         results = qp.results
         info = results.info
-        x = results.x.copy()
+        x = results.x.copy()  # results.x is a view of the solver's memory
         status = info.status
         residual = info.pri_res
-        ok = math.isfinite(x.sum()) and (
+        ok = math.isfinite(_sum(x)) and (
             status == _SOLVED or (status == _MAX_ITER and residual <= 1e-6)
         )
-        return QPSolution(x, ok, status.name, info.iter, residual)
+        return QPSolution(x, ok, _STATUS_NAMES[status], info.iter, residual)
