@@ -170,13 +170,15 @@ class WholeBodyIK:
         )
         # Per-tick buffers, filled in place (a tick allocates only what it returns).
         self._Jt = np.zeros((len(self.layout.cartesian_channels), nv))
-        self._row_scale = self.layout.cartesian_row_scale[:, None].copy()
+        # sqrt(w) / L of each row, over the whole row (a same-shape product is cheaper).
+        self._row_scale = np.repeat(self.layout.cartesian_row_scale[:, None], nv, axis=1)
         self._negative_row_scale = -self.layout.cartesian_row_scale
         self._weighted_error = np.zeros(len(self.layout.cartesian_channels))
         self._H = np.zeros((nv, nv))
         self._H_diagonal = self._H.reshape(-1)[:: nv + 1]  # a view of H's diagonal
         self._g = np.zeros(nv)
         self._joint_velocity = np.zeros(nv - 6)
+        self._displacement = np.zeros(nv)
         self._zmp = self.config.support_method == "zmp"
         self._A = np.zeros((N_EQUALITIES, nv))
         self._b = np.zeros(N_EQUALITIES)
@@ -390,7 +392,7 @@ class WholeBodyIK:
         # The solver meets the bounds to its tolerance; make them exact (the base's are inf).
         np.minimum(v, upper_box, out=v)
         np.maximum(v, lower_box, out=v)
-        q_next = pin.integrate(model, q, v * dt)
+        q_next = pin.integrate(model, q, np.multiply(v, dt, out=self._displacement))
         if self._zmp:
             self._com_velocity = Jcom @ v
         self._q = q_next
