@@ -65,7 +65,8 @@ class IKResult:
     """One tick of the IK.
 
     ``q`` (nq) and ``qdot`` (nv) are the command and the velocity that led to it;
-    ``joint_positions`` the 32 controlled joints in the order of ``joint_names``;
+    ``joint_positions`` (computed on access: ``q[joint_q_indices]``) the 32 controlled
+    joints in the order of ``joint_names``;
     ``reference`` and ``achieved`` (forward kinematics of ``q``) are on ``channels``
     (REFERENCE_CHANNELS); ``relaxed`` names the constraints that had to be relaxed
     ("com_x", "zmp", "support_polygon"); ``solve_status`` is "solved", "relaxed" or "failed"
@@ -76,7 +77,7 @@ class IKResult:
     q: np.ndarray
     qdot: np.ndarray
     joint_names: tuple[str, ...]
-    joint_positions: np.ndarray
+    joint_q_indices: np.ndarray
     channels: tuple[str, ...]
     reference: np.ndarray
     achieved: np.ndarray
@@ -86,6 +87,11 @@ class IKResult:
     sole_references: Sequence[pin.SE3]
     frame_names: tuple[str, ...]
     frame_placements: tuple[pin.SE3, ...]
+
+    @property
+    def joint_positions(self) -> np.ndarray:
+        """The 32 controlled joint positions, in the order of ``joint_names`` (a new array)."""
+        return self.q[self.joint_q_indices]
 
     @property
     def task_errors(self) -> dict[str, float]:
@@ -445,7 +451,7 @@ class WholeBodyIK:
         status: str, iterations: int,
     ) -> IKResult:
         return IKResult(
-            q.copy(), v, self.robot.joint_names, q[self.robot.q_indices], REFERENCE_CHANNELS,
+            q.copy(), v, self.robot.joint_names, self.robot.q_indices, REFERENCE_CHANNELS,
             r, self._achieved, relaxed, status, iterations, self._sole_references,
             self._frame_names, tuple(self._placements),
         )
