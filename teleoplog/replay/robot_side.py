@@ -78,13 +78,14 @@ class KinematicRobot:
     def _tick(self, result) -> RobotTick:
         if self._achieved_index is None:
             self._achieved_index = np.array([result.channels.index(c) for c in self.channels])
+            self._frame_slots = [(name, i) for i, name in enumerate(result.frame_names)
+                                 if name in FRAME_NAMES]
+        placements = result.frame_placements
         return RobotTick(
             achieved=result.achieved[self._achieved_index],
             joint_names=result.joint_names,
-            joint_positions=np.array(result.joint_positions),
-            frames={name: placement.homogeneous for name, placement in
-                    zip(result.frame_names, result.frame_placements, strict=True)
-                    if name in FRAME_NAMES},
+            joint_positions=result.joint_positions,  # a new array at each access
+            frames={name: placements[i].homogeneous for name, i in self._frame_slots},
             relaxed=tuple(result.relaxed),
         )
 
