@@ -7,6 +7,7 @@ import numpy as np
 from teleoplog.control.limits import (
     CONTROL_POSITION_LIMITS,
     LEG_VELOCITY_CAP,
+    JointVelocityBoxes,
     joint_velocity_box,
     position_limits,
     velocity_limits,
@@ -61,3 +62,17 @@ def test_control_position_limits_only_tighten():
     assert np.all(lower >= -2.0) and np.all(upper <= 0.07)
     assert upper[names.index("l_knee")] == -0.1
     assert upper[-1] == 0.07
+
+
+def test_preallocated_boxes_are_the_same_to_the_bit():
+    rng = np.random.default_rng(3)
+    lower, upper = -rng.uniform(0.1, 2.0, 40), rng.uniform(0.1, 2.0, 40)
+    vmax = rng.uniform(0.5, 5.0, 40)
+    boxes = JointVelocityBoxes(lower, upper, vmax)
+    for _ in range(20):
+        q = rng.uniform(-3.0, 3.0, 40)  # inside, near and outside the limits
+        expected_lo, expected_hi = np.zeros(40), np.zeros(40)
+        joint_velocity_box(q, lower, upper, vmax, 0.01, 0.5, expected_lo, expected_hi)
+        lo, hi = np.full(40, np.nan), np.full(40, np.nan)
+        boxes.fill(q, 0.01, 0.5, lo, hi)
+        assert np.array_equal(lo, expected_lo) and np.array_equal(hi, expected_hi)
