@@ -7,7 +7,12 @@ as frame tasks, com_y and com_x (a heavy cost: pink's equality constraints are w
 tasks), the posture references as one posture task, both soles as hard equality
 constraints, and the velocity and configuration limits. pink has no support polygon
 limit; ours is included in our timing. Times are thread CPU times on one core (the
-process is pinned), medians over the ticks. Run: ``python benchmarks/bench_control.py``.
+process is pinned), medians over the ticks. Run:
+``/work/venv/bin/python benchmarks/bench_control.py`` (``--quick`` for 400 ticks).
+
+Measured on the shared 2-core machine with another job benchmarking: 97-104 us per tick
+(QP update + solve 55-58 us, kinematics 6.4 us), pink 480-610 us: 4.8-5.9x faster; see
+docs/controller.md (Speed).
 """
 
 from __future__ import annotations
