@@ -162,6 +162,8 @@ class WholeBodyIK:
             BASE_FRAME, *HAND_TASK_FRAMES, HEAD_FRAME, SOLE_FRAMES["l"], SOLE_FRAMES["r"]
         )
         self._fids = [robot.frame_id(f) for f in self._frame_names]
+        self._models = (model,) * len(self._fids)  # the arguments of one frame update each
+        self._datas = (self._data,) * len(self._fids)
         self._posture_q = self.layout.posture_q
         self._channel_maps: dict[tuple[str, ...], np.ndarray | None] = {}
         self._last_channels: Sequence[str] | None = None
@@ -257,8 +259,7 @@ class WholeBodyIK:
         """
         model, data = self._model, self._data
         self._Jcom = pin.jacobianCenterOfMass(model, data, q, True)
-        update = pin.updateFramePlacement
-        placements = [update(model, data, f) for f in self._fids]
+        placements = tuple(map(pin.updateFramePlacement, self._models, self._datas, self._fids))
         self._placements = placements
         com = self._com = self._data_com.copy()
         # The forward kinematics on REFERENCE_CHANNELS (what the references are compared to).
@@ -453,5 +454,5 @@ class WholeBodyIK:
         return IKResult(
             q.copy(), v, self.robot.joint_names, self.robot.q_indices, REFERENCE_CHANNELS,
             r, self._achieved, relaxed, status, iterations, self._sole_references,
-            self._frame_names, tuple(self._placements),
+            self._frame_names, self._placements,
         )

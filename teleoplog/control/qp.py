@@ -45,6 +45,7 @@ class DenseQP:
 
     def _new_solver(self) -> proxsuite.proxqp.dense.QP:
         qp = proxsuite.proxqp.dense.QP(self.n, self.n_eq, self.n_in, True)
+        self._results = qp.results  # the solver's own results, updated by each solve
         qp.settings.eps_abs = self._eps_abs
         qp.settings.eps_rel = 0.0
         qp.settings.max_iter = self._max_iter
@@ -93,9 +94,8 @@ class DenseQP:
         return solution
 
     def _run(self) -> QPSolution:
-        qp = self._qp
-        qp.solve()
-        results = qp.results
+        self._qp.solve()
+        results = self._results
         info = results.info
         x = results.x.copy()  # results.x is a view of the solver's memory
         status = info.status
