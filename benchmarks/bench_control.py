@@ -10,9 +10,9 @@ limit; ours is included in our timing. Times are thread CPU times on one core (t
 process is pinned), medians over the ticks. Run:
 ``/work/venv/bin/python benchmarks/bench_control.py`` (``--quick`` for 400 ticks).
 
-Measured on the shared 2-core machine with another job benchmarking: 97-104 us per tick
-(QP update + solve 55-58 us, kinematics 6.4 us), pink 480-610 us: 4.8-5.9x faster; see
-docs/controller.md (Speed).
+Measured on the shared 2-core machine: 97-99 us per tick when quiet, 100-105 us with
+another job benchmarking (QP update + solve 57-60 us, kinematics 6.2 us); pink 510-580
+us: about 5x faster. See docs/controller.md (Speed).
 """
 
 from __future__ import annotations
