@@ -334,7 +334,7 @@ class WholeBodyIK:
         desired *= gain
         desired += rdot
         # Cartesian terms f_i (com_y, waist height, hands), rows scaled by sqrt(w) / L:
-        # H = Jt' Jt + diag(w_j + lambda), g = -Jt' (sqrt(w) / L xdot) - w_j qdot_j^r.
+        # H = Jt' Jt + diag(w_j + lambda), g = -Jt' (sqrt(w) / L xdot) - w_j qdot_j^r (S1).
         Jt, jacobian = self._Jt, pin.getFrameJacobian
         Jt[0] = Jcom[1]
         Jt[1] = jacobian(model, data, fids[0], _LWA)[2]
