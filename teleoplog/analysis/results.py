@@ -36,6 +36,7 @@ from teleoplog.atomic import write_text_atomically
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
 from teleoplog.promp.training import TrainConfig, train_model
 from teleoplog.replay.config import ReplayConfig
+from teleoplog.timebase import NS_PER_S
 
 DATASETS = ("multiple-tasks", "obstacles", "goals")
 DATASET_TITLES = {"multiple-tasks": "Multiple Tasks", "obstacles": "Obstacles",
@@ -182,7 +183,10 @@ def _segmentation_line(report: EvalReport) -> str:
         late.append(start - float(info["onset_s"]))
     if not detected:
         return ""
-    return (f"the onset detector (end-effector speed > 0.05 m/s) finds motions of "
+    from teleoplog.promp.model import ProMPModel
+
+    threshold = ProMPModel.load(Path(report.config["model"]["path"])).segmentation.speed_threshold
+    return (f"the onset detector (end-effector speed > {threshold:g} m/s) finds motions of "
             f"{np.mean(detected):.1f} s on average where the generator made "
             f"{np.mean(generated):.1f} s, starting {np.mean(late):.2f} s after the "
             f"generated onset")
@@ -281,6 +285,13 @@ def _copy_figures(report: EvalReport, images: Path, prefix: str) -> dict[str, st
     return copied
 
 
+def _recognition_window_s() -> float:
+    """The predictor's recognition window (S17's T_obs) that Table S1's column uses."""
+    from teleoplog.predictors import PredictorConfig
+
+    return PredictorConfig().recognition_window_ns / NS_PER_S
+
+
 def _kept_discussion(doc: Path) -> str:
     if doc.is_file():
         text = doc.read_text()
@@ -335,8 +346,9 @@ def render_results(reports: dict[str, EvalReport], figures: dict[str, str], comm
         "",
         "RMS of the prediction against the rest of the motion, mean ± std over test motions "
         "(cm or rad). `no obs`: the right task's mean; then the recognised task's ProMP "
-        "conditioned on the first second (`recognition`), on the first quarter and on the "
-        "first half of the motion.",
+        f"conditioned on the recognition window ({_recognition_window_s():g} s, "
+        "`recognition`; the paper's \"about 1 s\"), on the first quarter and on the first "
+        "half of the motion.",
         "",
     ]
     for scenario, title in ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING,
