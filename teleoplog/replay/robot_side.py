@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -50,6 +51,15 @@ def pose_matrix(pose_xyz_xyzw: np.ndarray) -> np.ndarray:
     return matrix
 
 
+@functools.lru_cache(maxsize=4)
+def _robot_model(model_name: str):
+    """One RobotModel per model name and process: its pinocchio model is only read (each
+    IK keeps its own data), and loading the URDF costs ~5 ms per replay and robot side."""
+    from teleoplog.control.robot import RobotModel
+
+    return RobotModel(model_name)
+
+
 class ReferenceRobot:
     """No IK: the achieved state is the reference itself."""
 
@@ -72,10 +82,9 @@ class KinematicRobot:
 
     def __init__(self, channels: Sequence[str], model_name: str) -> None:
         from teleoplog.control.ik import WholeBodyIK
-        from teleoplog.control.robot import RobotModel
 
         self.channels = tuple(channels)
-        self.robot = RobotModel(model_name)
+        self.robot = _robot_model(model_name)
         self.ik = WholeBodyIK(self.robot)
         self._achieved_index: np.ndarray | None = None
 
