@@ -57,24 +57,30 @@ def sigmoid_beta(ticks_since_switch: int | np.ndarray, durations: np.ndarray) ->
 
 
 class PolicyBlend:
-    """One switch from a source to a target signal, advancing one tick at a time."""
+    """One switch from a source to a target signal, advancing one tick at a time.
+
+    The whole S28 schedule beta(i), i = 0 ... max Delta y_n, is computed once at the switch
+    (a blend lasts at most ``max_ticks``); every tick then reads a row of it.
+    """
 
     def __init__(self, source: np.ndarray, target: np.ndarray, cartesian: np.ndarray,
                  min_ticks: int = DEFAULT_MIN_TICKS, max_ticks: int = DEFAULT_MAX_TICKS) -> None:
         self.durations = blend_durations(np.asarray(target) - np.asarray(source), cartesian,
                                          min_ticks, max_ticks)
         self.ticks = 0
-        self.beta = np.zeros(len(self.durations))
         self._last_tick = int(self.durations.max())
+        self._schedule = sigmoid_beta(np.arange(self._last_tick + 1), self.durations)  # S28
+        self._schedule.flags.writeable = False
+        self.beta = self._schedule[0]
 
     @property
     def done(self) -> bool:
         return self.ticks >= self._last_tick
 
     def advance(self) -> np.ndarray:
-        """Move to the next tick and return its beta."""
+        """Move to the next tick and return its beta (read-only)."""
         self.ticks += 1
-        self.beta = sigmoid_beta(self.ticks, self.durations)
+        self.beta = self._schedule[min(self.ticks, self._last_tick)]
         return self.beta
 
     def mix(self, source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -82,5 +88,10 @@ class PolicyBlend:
         return (1.0 - self.beta) * source + self.beta * target
 
     def future_betas(self, n_ticks: int) -> np.ndarray:
-        """beta at the next n ticks [n, C] (for the horizon samples)."""
-        return sigmoid_beta(self.ticks + np.arange(1, n_ticks + 1), self.durations)
+        """beta at the next n ticks [n, C] (for the horizon samples; read-only)."""
+        first = self.ticks + 1
+        if first + n_ticks <= self._last_tick + 1:
+            return self._schedule[first:first + n_ticks]
+        # Past the end of the blend every beta is the last row's (progress clipped to 1).
+        steps = np.minimum(np.arange(first, first + n_ticks), self._last_tick)
+        return self._schedule[steps]

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from teleoplog.timebase import NS_PER_S, TICK_NS
+from teleoplog.timebase import TICK_NS
 
 
 def phase_of(time_since_onset_ns: int, alpha: float, mean_duration_ns: int) -> float:
@@ -21,10 +21,24 @@ def phase_of(time_since_onset_ns: int, alpha: float, mean_duration_ns: int) -> f
     return min(max(alpha * time_since_onset_ns / mean_duration_ns, 0.0), 1.0)
 
 
+def phases_at(times_since_onset_ns: np.ndarray, alpha: float,
+              mean_duration_ns: int) -> np.ndarray:
+    """:func:`phase_of` of int64 times [n] -> [n] (S23)."""
+    return np.clip(alpha * times_since_onset_ns.astype(np.float64) / mean_duration_ns,
+                   0.0, 1.0)
+
+
+def anticipation_times(now_ns: int, onset_ns: int, tau_b_ns: int, horizon_ticks: int,
+                       tick_ns: int = TICK_NS) -> np.ndarray:
+    """Times since the onset [1 + H] (int64 ns): the reference's (S26), then one per
+    following tick."""
+    return (now_ns - onset_ns + tau_b_ns) + np.arange(horizon_ticks + 1, dtype=np.int64) \
+        * tick_ns
+
+
 def anticipation_phases(now_ns: int, onset_ns: int, tau_b_ns: int, alpha: float,
                         mean_duration_ns: int, horizon_ticks: int,
                         tick_ns: int = TICK_NS) -> np.ndarray:
     """Phases [1 + H]: the reference's (S26), then one per following tick."""
-    start = (now_ns - onset_ns + tau_b_ns) / NS_PER_S
-    times = start + np.arange(horizon_ticks + 1) * (tick_ns / NS_PER_S)
-    return np.clip(times * (alpha * NS_PER_S / mean_duration_ns), 0.0, 1.0)
+    return phases_at(anticipation_times(now_ns, onset_ns, tau_b_ns, horizon_ticks, tick_ns),
+                     alpha, mean_duration_ns)

@@ -31,6 +31,7 @@ class RBFBasis:
             raise ConfigError(f"the basis width must be positive, got {width}")
         self.centres = np.linspace(0.0, 1.0, self.n_basis)
         self._half_inv_var = 0.5 / self.width**2
+        self._centres_column = self.centres[:, None]
         self._ones = np.ones(self.n_basis)
 
     def __call__(self, phase: float | np.ndarray) -> np.ndarray:
@@ -46,14 +47,16 @@ class RBFBasis:
                 return values
             return self._stable(np.asarray(phase, dtype=np.float64))
         phase = np.asarray(phase, dtype=np.float64)
-        exponent = phase[..., None] - self.centres
+        # Computed as [m, n] (the n phases on the long, contiguous axis: numpy's broadcasting
+        # is slow along a short inner axis) and returned as its transpose, a [..., m] view.
+        exponent = self._centres_column - phase.reshape(1, -1)
         np.square(exponent, out=exponent)
         exponent *= -self._half_inv_var
         values = np.exp(exponent, out=exponent)
-        total = values @ self._ones
+        total = self._ones @ values
         if total.size and total.min() > _TINY:
-            values /= total[..., None]
-            return values
+            values *= np.divide(1.0, total, out=total)
+            return values.T.reshape(*phase.shape, self.n_basis)
         return self._stable(phase)
 
     def _stable(self, phase: np.ndarray) -> np.ndarray:

@@ -44,12 +44,13 @@ from teleoplog.predictors import (
     PredictorOutput,
     empty_output,
 )
-from teleoplog.promp.anticipation import anticipation_phases, phase_of
+from teleoplog.promp.anticipation import phase_of, phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import RunningDistances, TaskBank
 from teleoplog.promp.segmentation import speed_between
 from teleoplog.promp.task_model import TaskModel
+from teleoplog.promp.time_grid import TimeGridTable
 from teleoplog.promp.time_modulation import (
     CONTINUOUS_SPAN,
     continuous_alpha,
@@ -58,7 +59,7 @@ from teleoplog.promp.time_modulation import (
     likelihood_alpha,
 )
 from teleoplog.promp.units import cartesian_mask
-from teleoplog.timebase import NS_PER_S
+from teleoplog.timebase import NS_PER_S, TICK_NS
 
 ALPHA_GRID_POINTS = 15
 INSIDE_GRID_POINTS = 41
@@ -82,6 +83,20 @@ class _Blend:
     started: bool = False
 
 
+@dataclass(frozen=True)
+class _Reading:
+    """Per-time quantities of one reading of the motion (a task at a time modulation),
+    on the tick grid since the onset (:mod:`teleoplog.promp.time_grid`)."""
+
+    task_index: int
+    alpha: float
+    basis: TimeGridTable
+    """phi(v) rows [m] at v = alpha t / T_k (S23)."""
+    bounds: TimeGridTable
+    """The S29 test's rows [2, F]: the learned mean and std + margin on the fallback
+    channels."""
+
+
 @dataclass
 class _Motion:
     """One detected motion, from its onset."""
@@ -98,6 +113,7 @@ class _Motion:
     """An observation left the recognised task's learned distribution (S29's trigger)."""
     last_rescue_ns: int = -(2**62)
     """When a divergence was last resolved by another task or speed."""
+    reading: _Reading | None = None
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(seconds since onset [n], values [n, C]) of the observations so far."""
@@ -208,15 +224,36 @@ class PrescientPredictor:
             motion.last_moving_ns = stamp
         motion.stamps.append(stamp)
         motion.values.append(values)
-        t_s = (stamp - motion.onset_ns) / NS_PER_S
-        self._distances.add(t_s, values)
+        since_onset = stamp - motion.onset_ns
+        self._distances.add(since_onset, values)
         if self.mode == "prescient":
-            task = self.model.tasks[motion.task_index]
-            phase = phase_of(stamp - motion.onset_ns, motion.alpha, task.mean_duration_ns)
-            phi = self.model.basis(phase)
-            motion.posterior.condition(phi, values)                         # S19-S23
-            if self._diverges(motion.task_index, phi[None, :], values[None, :]):
-                motion.diverged = True
+            reading = self._reading(motion)
+            motion.posterior.condition(reading.basis.row(since_onset), values)  # S19-S23
+            if len(self._fallback_index):                                   # S29's trigger
+                mean, limit = reading.bounds.row(since_onset)
+                if np.any(np.abs(values[self._fallback_index] - mean) > limit):
+                    motion.diverged = True
+
+    def _reading(self, motion: _Motion) -> _Reading:
+        """The tabulated quantities of the motion's current task and alpha."""
+        reading = motion.reading
+        if reading is None or reading.task_index != motion.task_index \
+                or reading.alpha != motion.alpha:
+            task_index, alpha = motion.task_index, motion.alpha
+            task = self.model.tasks[task_index]
+
+            def basis_rows(times_ns: np.ndarray) -> np.ndarray:
+                return self.model.basis(phases_at(times_ns, alpha, task.mean_duration_ns))
+
+            def bound_rows(times_ns: np.ndarray) -> np.ndarray:
+                return np.stack(self._fallback_bounds(task_index, basis_rows(times_ns)), axis=1)
+
+            # From T_k / alpha on the phase is 1 (one tick more: clamped for sure).
+            saturation_ns = task.mean_duration_ns / alpha + TICK_NS
+            reading = motion.reading = _Reading(
+                task_index, alpha, TimeGridTable(basis_rows, saturation_ns),
+                TimeGridTable(bound_rows, saturation_ns))
+        return reading
 
     def _diverges(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> bool:
         """The S29 trigger: |y - mean| > std + margin on a fallback channel (prior, learned).
@@ -225,23 +262,22 @@ class PrescientPredictor:
         """
         if len(self._fallback_index) == 0:
             return False
-        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
-        if len(phi) == 1:
-            row = phi[0]
-            variance = (flat_cov @ row).reshape(len(mean_w), -1) @ row
-            limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
-            deviation = np.abs(values[0, self._fallback_index] - mean_w @ row)
-            return bool(np.any(deviation > limit))
         return self._excess(task_index, phi, values) > 0.0
 
-    def _excess(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> float:
-        """The largest |y - mean| - (std + margin) of n observations on the fallback
-        channels (S29 fires when it is positive): phi [n, m], values [n, C]."""
+    def _fallback_bounds(self, task_index: int,
+                         phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The learned mean and std + margin on the fallback channels at phi [n, m] (S29):
+        ([n, F], [n, F])."""
         mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
         mean = phi @ mean_w.T                                       # [n, F]
         cov_phi = (phi @ flat_cov.T).reshape(len(phi), len(mean_w), -1)  # [n, F, m]
         variance = np.einsum("nfi,ni->nf", cov_phi, phi)
-        limit = np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
+        return mean, np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
+
+    def _excess(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> float:
+        """The largest |y - mean| - (std + margin) of n observations on the fallback
+        channels (S29 fires when it is positive): phi [n, m], values [n, C]."""
+        mean, limit = self._fallback_bounds(task_index, phi)
         return float(np.max(np.abs(values[:, self._fallback_index] - mean) - limit))
 
     def _alpha_inside(self, task_index: int, t_s: np.ndarray, y: np.ndarray) -> float | None:
@@ -451,10 +487,9 @@ class PrescientPredictor:
     def _predict(self, now_ns: int, tau_b_ns: int) -> np.ndarray:
         """Posterior mean at the reference phase and the horizon phases [1 + H, C] (S26)."""
         motion = self._motion
-        task = self.model.tasks[motion.task_index]
-        phases = anticipation_phases(now_ns, motion.onset_ns, tau_b_ns, motion.alpha,
-                                     task.mean_duration_ns, self.config.horizon_ticks)
-        return motion.posterior.mean_at(self.model.basis(phases))
+        start = now_ns - motion.onset_ns + tau_b_ns                    # (t - t0) + tau_b
+        phi = self._reading(motion).basis.rows(start, 1 + self.config.horizon_ticks)
+        return motion.posterior.mean_at(phi)
 
     def _output(self, now_ns: int, tau_b_ns: int) -> PredictorOutput:
         latest = self.filter.latest

@@ -15,6 +15,8 @@ import numpy as np
 
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.model import ProMPModel
+from teleoplog.promp.time_grid import TimeGridTable
+from teleoplog.timebase import NS_PER_S, TICK_NS
 
 MAX_DISTANCE_POINTS = 100
 """Observations used by :meth:`TaskBank.modulated_distances` (evenly subsampled)."""
@@ -27,22 +29,29 @@ class TaskBank:
         self.names = model.task_names
         self.basis: RBFBasis = model.basis
         self.means = np.stack([t.weight_mean for t in model.tasks])        # [K, C, m]
+        self._means_t = np.ascontiguousarray(np.swapaxes(self.means, 1, 2))  # [K, m, C]
         self.durations_s = np.array([t.mean_duration_s for t in model.tasks])
         self.inv_scales = 1.0 / model.channel_scales
         self.channel_weights = self.inv_scales / len(self.inv_scales)
         """Per-channel weights of the mean normalised residual."""
+        self.mean_table = TimeGridTable(
+            lambda times_ns: np.swapaxes(self.predicted(times_ns / NS_PER_S), 0, 1),
+            saturation_ns=float(self.durations_s.max()) * NS_PER_S + TICK_NS)
+        """Every task's prior mean at the tick-grid times since the onset: rows [K, C]."""
 
     def phases(self, t_s: np.ndarray | float, alphas: np.ndarray | None = None) -> np.ndarray:
         """Phases [K, ...] of times since onset, each task modulated by its alpha (1 = mean)."""
         rate = (alphas if alphas is not None else 1.0) / self.durations_s
         return np.clip(np.multiply.outer(rate, t_s), 0.0, 1.0)
 
+    def predicted(self, t_s: np.ndarray, alphas: np.ndarray | None = None) -> np.ndarray:
+        """Every task's prior mean Phi_t mu_n,k at times since onset t_s [n]: [K, n, C]."""
+        return np.matmul(self.basis(self.phases(t_s, alphas)), self._means_t)
+
     def residuals(self, t_s: np.ndarray, y: np.ndarray,
                   alphas: np.ndarray | None = None) -> np.ndarray:
         """|y_n(t) - Phi_t mu_n,k| / scale_n for every task, time and channel: [K, n, C]."""
-        phi = self.basis(self.phases(t_s, alphas))                          # [K, n, m]
-        predicted = np.matmul(phi, np.swapaxes(self.means, 1, 2))           # [K, n, C]
-        return np.abs(y - predicted) * self.inv_scales
+        return np.abs(y - self.predicted(t_s, alphas)) * self.inv_scales
 
     def distances(self, t_s: np.ndarray, y: np.ndarray,
                   alphas: np.ndarray | None = None) -> np.ndarray:
@@ -63,13 +72,12 @@ class TaskBank:
             keep = np.linspace(0, len(t_s) - 1, MAX_DISTANCE_POINTS).round().astype(np.intp)
             t_s, y = t_s[keep], y[keep]
         alphas = np.asarray(alphas, np.float64)
-        best = np.empty(len(self.names))
-        for k, (mean, duration) in enumerate(zip(self.means, self.durations_s, strict=True)):
-            phi = self.basis(np.clip(np.multiply.outer(alphas / duration, t_s), 0.0, 1.0))
-            predicted = (phi.reshape(-1, phi.shape[-1]) @ mean.T).reshape(len(alphas),
-                                                                           len(t_s), -1)
-            best[k] = ((np.abs(y - predicted) @ self.channel_weights).mean(axis=1)).min()
-        return best
+        n_tasks, n_alphas, n = len(self.names), len(alphas), len(t_s)
+        rates = alphas[None, :] / self.durations_s[:, None]                # [K, A]
+        phi = self.basis(np.clip(np.multiply.outer(rates, t_s), 0.0, 1.0))  # [K, A, n, m]
+        predicted = np.matmul(phi.reshape(n_tasks, n_alphas * n, -1), self._means_t)
+        residual = np.abs(y - predicted.reshape(n_tasks, n_alphas, n, -1))  # [K, A, n, C]
+        return (residual @ self.channel_weights).mean(axis=2).min(axis=1)
 
 
 class RunningDistances:
@@ -89,12 +97,10 @@ class RunningDistances:
             self.sums += self.bank.residuals(t_s, y).mean(axis=2).sum(axis=1)
             self.count += len(t_s)
 
-    def add(self, t_s: float, y: np.ndarray) -> None:
-        bank = self.bank
-        phases = np.minimum(t_s / bank.durations_s, 1.0)
-        phi = bank.basis(phases)                                            # [K, m]
-        predicted = np.matmul(bank.means, phi[:, :, None])[:, :, 0]         # [K, C]
-        self.sums += np.abs(y - predicted) @ bank.channel_weights
+    def add(self, t_ns: int, y: np.ndarray) -> None:
+        """One observation y [C] made t_ns after the onset."""
+        predicted = self.bank.mean_table.row(t_ns)                          # [K, C]
+        self.sums += np.abs(y - predicted) @ self.bank.channel_weights
         self.count += 1
 
     @property
