@@ -189,7 +189,7 @@ class ObservationFilter:
         if values.shape != (self.n_channels,):
             raise ConfigError(f"an observation has shape {values.shape}, expected "
                               f"({self.n_channels},) values on the predictor's channels")
-        if not np.all(np.isfinite(values)):
+        if not np.isfinite(values).all():
             self.counters.skipped_non_finite += 1
             return None
         stamp = int(observation.send_ns)

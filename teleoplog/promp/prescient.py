@@ -231,7 +231,7 @@ class PrescientPredictor:
             motion.posterior.condition(reading.basis.row(since_onset), values)  # S19-S23
             if len(self._fallback_index):                                   # S29's trigger
                 mean, limit = reading.bounds.row(since_onset)
-                if np.any(np.abs(values[self._fallback_index] - mean) > limit):
+                if (np.abs(values[self._fallback_index] - mean) > limit).any():
                     motion.diverged = True
 
     def _reading(self, motion: _Motion) -> _Reading:

@@ -72,12 +72,15 @@ class TaskBank:
             keep = np.linspace(0, len(t_s) - 1, MAX_DISTANCE_POINTS).round().astype(np.intp)
             t_s, y = t_s[keep], y[keep]
         alphas = np.asarray(alphas, np.float64)
-        n_tasks, n_alphas, n = len(self.names), len(alphas), len(t_s)
-        rates = alphas[None, :] / self.durations_s[:, None]                # [K, A]
-        phi = self.basis(np.clip(np.multiply.outer(rates, t_s), 0.0, 1.0))  # [K, A, n, m]
-        predicted = np.matmul(phi.reshape(n_tasks, n_alphas * n, -1), self._means_t)
-        residual = np.abs(y - predicted.reshape(n_tasks, n_alphas, n, -1))  # [K, A, n, C]
-        return (residual @ self.channel_weights).mean(axis=2).min(axis=1)
+        best = np.empty(len(self.names))
+        # Task by task: the [A, n, m] temporaries stay in cache (all tasks at once is slower).
+        for k, (mean_t, duration) in enumerate(zip(self._means_t, self.durations_s,
+                                                   strict=True)):
+            phi = self.basis(np.clip(np.multiply.outer(alphas / duration, t_s), 0.0, 1.0))
+            predicted = (phi.reshape(-1, phi.shape[-1]) @ mean_t).reshape(len(alphas),
+                                                                           len(t_s), -1)
+            best[k] = ((np.abs(y - predicted) @ self.channel_weights).mean(axis=1)).min()
+        return best
 
 
 class RunningDistances:
