@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from teleoplog.analysis.metrics import rms_by_channel, tracking_rms
 from teleoplog.errors import ConfigError
@@ -82,7 +83,18 @@ def replay_log(
     progress: Callable[[int, int], None] | None = None,
     topic: str = OPERATOR_REFERENCE,
 ) -> tuple[ReplayResult, dict[str, Any]]:
-    """Replay ``source`` under ``config``; write the annotated log to ``out`` if given."""
+    """Replay ``source`` under ``config``; write the annotated log to ``out`` if given.
+
+    BLAS runs on one thread meanwhile: every matrix of a tick is tiny, and OpenBLAS's
+    spinning threads made replays 1.6x slower on a busy 2-core machine.
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _replay(source, out, model_path, config, progress, topic)
+
+
+def _replay(source: Path, out: Path | None, model_path: Path | None, config: ReplayConfig,
+            progress: Callable[[int, int], None] | None, topic: str,
+            ) -> tuple[ReplayResult, dict[str, Any]]:
     model = load_model(model_path, config.predictor)
     stream = read_operator_stream(source, topic)
     channels = tuple(model.channels) if model is not None else stream.channels
