@@ -113,8 +113,13 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
 
 
 def _undelayed_rms(summaries: list[dict[str, Any]], channels: list[str]) -> dict[str, float]:
-    """Per channel, the mean over motions of the robot's own error without delay."""
-    return {c: float(np.mean([s["undelayed_rms"][c] for s in summaries])) for c in channels}
+    """Per channel, the mean over motions of the robot's own error without delay (motions
+    whose figure is missing, None, left out; NaN if none has it)."""
+    means = {}
+    for c in channels:
+        values = [s["undelayed_rms"][c] for s in summaries if s["undelayed_rms"][c] is not None]
+        means[c] = float(np.mean(values)) if values else float("nan")
+    return means
 
 
 def write_demo_recording(results: list[JobResult], out: Path) -> Path:

@@ -34,6 +34,7 @@ from teleoplog.analysis.motions import BOTTLE_REACHING, BOX_HANDLING
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 from teleoplog.atomic import write_text_atomically
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
+from teleoplog.errors import TeleoplogError
 from teleoplog.promp.training import TrainConfig, train_model
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.timebase import NS_PER_S
@@ -170,6 +171,17 @@ def _evaluate(dataset: str, config: ResultsConfig, on_stage, tick) -> EvalReport
     return report
 
 
+def _onset_threshold(report: EvalReport) -> str:
+    """The onset speed of the report's model, or a description if the model is gone."""
+    from teleoplog.promp.model import ProMPModel
+
+    try:
+        model = ProMPModel.load(Path(report.config["model"]["path"]))
+    except (TeleoplogError, KeyError, TypeError):
+        return "the model's threshold"
+    return f"{model.segmentation.speed_threshold:g} m/s"
+
+
 def _segmentation_line(report: EvalReport) -> str:
     """How much of each generated motion the onset detector finds (an honest caveat)."""
     detected, generated, late = [], [], []
@@ -183,10 +195,8 @@ def _segmentation_line(report: EvalReport) -> str:
         late.append(start - float(info["onset_s"]))
     if not detected:
         return ""
-    from teleoplog.promp.model import ProMPModel
-
-    threshold = ProMPModel.load(Path(report.config["model"]["path"])).segmentation.speed_threshold
-    return (f"the onset detector (end-effector speed > {threshold:g} m/s) finds motions of "
+    return (f"the onset detector (end-effector speed > {_onset_threshold(report)}) finds "
+            f"motions of "
             f"{np.mean(detected):.1f} s on average where the generator made "
             f"{np.mean(generated):.1f} s, starting {np.mean(late):.2f} s after the "
             f"generated onset")

@@ -131,10 +131,11 @@ def foot_footprint(urdf_path: str, foot_link: str, sole_from_foot: pin.SE3) -> n
 def _collision_box(urdf_path: str, link_name: str) -> tuple[np.ndarray, pin.SE3] | None:
     """(size, origin) of the first <box> collision of a link in a URDF, or None."""
     try:
-        modified_ns = os.stat(urdf_path).st_mtime_ns
+        status = os.stat(urdf_path)
     except OSError:
         return None
-    box = _collision_boxes(urdf_path, modified_ns).get(link_name)
+    version = (status.st_mtime_ns, status.st_size, status.st_ino)
+    box = _collision_boxes(urdf_path, version).get(link_name)
     if box is None:
         return None
     size, xyz, rpy = (np.array(v) for v in box)
@@ -142,9 +143,12 @@ def _collision_box(urdf_path: str, link_name: str) -> tuple[np.ndarray, pin.SE3]
 
 
 @functools.lru_cache(maxsize=8)
-def _collision_boxes(urdf_path: str, modified_ns: int) -> dict[str, tuple[tuple[float, ...], ...]]:
-    """Per link, (size, xyz, rpy) of its first <box> collision; parsed once per URDF version
-    (every IK reset needs the feet's: parsing the iCub URDF takes ~5 ms)."""
+def _collision_boxes(urdf_path: str, version: tuple[int, int, int],
+                     ) -> dict[str, tuple[tuple[float, ...], ...]]:
+    """Per link, (size, xyz, rpy) of its first readable <box> collision; parsed once per
+    URDF version (mtime, size, inode): every IK reset needs the feet's, and parsing the
+    iCub URDF takes ~5 ms. A link whose box lacks three readable numbers per
+    attribute has no entry."""
     try:
         root = ElementTree.parse(urdf_path).getroot()
     except (OSError, ElementTree.ParseError):
@@ -159,7 +163,11 @@ def _collision_boxes(urdf_path: str, modified_ns: int) -> dict[str, tuple[tuple[
             xyz, rpy = "0 0 0", "0 0 0"
             if origin is not None:
                 xyz, rpy = origin.get("xyz", "0 0 0"), origin.get("rpy", "0 0 0")
-            boxes.setdefault(link.get("name"), tuple(
-                tuple(float(v) for v in text.split())
-                for text in (box.get("size", "0 0 0"), xyz, rpy)))
+            try:
+                numbers = tuple(tuple(float(v) for v in text.split())
+                                for text in (box.get("size", "0 0 0"), xyz, rpy))
+            except ValueError:
+                continue
+            if all(len(triple) == 3 for triple in numbers):
+                boxes.setdefault(link.get("name"), numbers)
     return boxes

@@ -30,8 +30,8 @@ ROBOT_ACHIEVED = "/robot/achieved"
 
 ROBOT_UNDELAYED = "/robot/undelayed"
 """ReferenceVector. The reference channels as the robot would achieve them with no delay:
-the robot side driven by OPERATOR_REFERENCE directly (Table S2's non-delayed trajectory);
-stamps of OPERATOR_REFERENCE. Written when the replay runs the IK."""
+the robot side driven by OPERATOR_REFERENCE directly (Table S2's non-delayed trajectory),
+at the replay's ticks from the first operator sample to the last. Written with the IK."""
 
 ROBOT_STATUS = "/robot/status"
 """RobotStatus. Fallen flag, foot contact forces, relaxed IK constraints."""

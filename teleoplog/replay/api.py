@@ -49,11 +49,14 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
     ``undelayed_rms`` is the robot's own error without delay (zero without the IK).
     """
     ideal = result.ideal
-    undelayed = result.undelayed if result.undelayed is not None else ideal.values
-    rms = tracking_rms(ideal.stamps_ns, undelayed, result.feedback_ns, result.feedback)
+    if result.undelayed is None:
+        undelayed_ns, undelayed = ideal.stamps_ns, ideal.values
+    else:
+        undelayed_ns, undelayed = result.undelayed_ns, result.undelayed
+    rms = tracking_rms(undelayed_ns, undelayed, result.feedback_ns, result.feedback)
     vs_operator = tracking_rms(ideal.stamps_ns, ideal.values, result.feedback_ns,
                                result.feedback)
-    own = np.sqrt(np.mean((undelayed - ideal.values) ** 2, axis=0))
+    own = tracking_rms(ideal.stamps_ns, ideal.values, undelayed_ns, undelayed)
     modes = result.ticks.modes
     tasks = [t for t in result.ticks.tasks if t]
     stats = result.receiver_stats
@@ -105,7 +108,8 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
     if config.ik:
         without_network = make_robot_side(config.robot_side, config.ik, channels,
                                           config.robot_model, cameras=False)
-        result.undelayed = undelayed_trajectory(result.ideal, without_network)
+        result.undelayed_ns, result.undelayed = undelayed_trajectory(
+            result.ideal, without_network, config.tick_ns)
     summary = summarize_result(result)
     if out is not None:
         inputs = [source] + ([model_path] if model_path is not None else [])

@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from teleoplog.errors import ConfigError
+from teleoplog.timebase import NS_PER_S
 
 PREDICTORS = ("promp", "delayed", "constant-velocity")
 ROBOT_SIDES = ("kinematic", "simulated")
@@ -82,6 +83,11 @@ class ReplayConfig:
             return cls(**values)
         except TypeError as error:  # a value of the wrong kind, e.g. a list for a number
             raise ConfigError(f"bad replay configuration: {error}") from None
+
+    @property
+    def tick_ns(self) -> int:
+        """The tick period on the replay's integer-nanosecond clock."""
+        return int(round(NS_PER_S / self.tick_rate_hz))
 
     @property
     def controller_every(self) -> int:

@@ -75,9 +75,10 @@ class ReplayResult:
     receiver_stats: ReceiverStats
     feedback_ns: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     feedback: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    undelayed_ns: np.ndarray | None = None
     undelayed: np.ndarray | None = None
     """The robot side driven by the ideal stream with no network (Table S2's non-delayed
-    trajectory, on the ideal stream's stamps); None without the IK (it is the stream)."""
+    trajectory) at the ticks ``undelayed_ns``; None without the IK (it is the stream)."""
 
 
 def forward_channel(config: ReplayConfig) -> ForwardChannel:
@@ -119,7 +120,7 @@ def run_replay(
     receiver = Receiver(channels)
     receiver.feed(deliveries, stream.values)
 
-    tick_ns = int(round(NS_PER_S / config.tick_rate_hz))
+    tick_ns = config.tick_ns
     backward = backward_channel(config)
     last_arrival = int(deliveries.arrive_ns.max()) if len(deliveries) else int(stream.stamps_ns[-1])
     horizon_end = max(last_arrival, int(stream.stamps_ns[-1]))

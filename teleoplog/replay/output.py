@@ -67,7 +67,7 @@ def write_replay(result: ReplayResult, path: Path, provenance: dict[str, Any],
                               for name, (xyz, quat) in ticks.frames.items()]
                 writer.write(tp.TF, t.TF_MESSAGE, m.tf_message(transforms), now)
         if result.undelayed is not None:
-            for stamp, row in zip(ideal.stamps_ns.tolist(), result.undelayed, strict=True):
+            for stamp, row in zip(result.undelayed_ns.tolist(), result.undelayed, strict=True):
                 writer.write_reference(tp.ROBOT_UNDELAYED, stamp, channels, row)
         for stamp, row in zip(result.feedback_ns.tolist(), result.feedback, strict=True):
             writer.write_reference(tp.OPERATOR_FEEDBACK, stamp, channels, row)

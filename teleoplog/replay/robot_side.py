@@ -8,7 +8,9 @@
 
 from __future__ import annotations
 
+import copy
 import functools
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -18,9 +20,11 @@ FRAME_NAMES = ("root_link", "r_hand", "l_hand", "head", "l_sole", "r_sole")
 SETTLED_RAD = 1e-6
 """The settling before a replay stops once no joint moves more than this in a tick."""
 SETTLED_CACHE_SIZE = 64
-_SETTLED: dict[tuple[str, tuple[str, ...], bytes], tuple[np.ndarray, RobotTick]] = {}
-"""Settled configurations by (model, channels, first reference): a replay and its
-undelayed pass, or the replays of one log under several networks, settle identically."""
+_SETTLED: dict[tuple, tuple[np.ndarray, RobotTick]] = {}
+"""Settled configurations by (model, IK configuration, settle length, channels, first
+reference): a replay and its undelayed pass, or the replays of one log under several
+networks, settle identically."""
+_SETTLED_LOCK = threading.Lock()
 
 
 @dataclass
@@ -41,6 +45,15 @@ class RobotTick:
     """Camera frames taken this tick: (camera, encoded bytes, "jpeg" or "png")."""
 
 
+def _copied(tick: RobotTick) -> RobotTick:
+    """A copy of a tick that shares no mutable object with it (cached ticks stay intact)."""
+    return replace(
+        tick, achieved=tick.achieved.copy(),
+        joint_positions=None if tick.joint_positions is None else tick.joint_positions.copy(),
+        frames={name: matrix.copy() for name, matrix in tick.frames.items()},
+        images=list(tick.images))
+
+
 def pose_matrix(pose_xyz_xyzw: np.ndarray) -> np.ndarray:
     """4x4 homogeneous matrix of a pose (x y z qx qy qz qw)."""
     from scipy.spatial.transform import Rotation
@@ -52,12 +65,18 @@ def pose_matrix(pose_xyz_xyzw: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=4)
-def _robot_model(model_name: str):
-    """One RobotModel per model name and process: its pinocchio model is only read (each
-    IK keeps its own data), and loading the URDF costs ~5 ms per replay and robot side."""
+def _loaded_robot_model(model_name: str):
     from teleoplog.control.robot import RobotModel
 
     return RobotModel(model_name)
+
+
+def _robot_model(model_name: str):
+    """A RobotModel of its own (own pinocchio data, so robot sides in threads do not
+    share a workspace) whose URDF was loaded once per process (~5 ms per robot side)."""
+    robot = copy.copy(_loaded_robot_model(model_name))
+    robot.data = robot.model.createData()
+    return robot
 
 
 class ReferenceRobot:
@@ -103,15 +122,20 @@ class KinematicRobot:
         )
 
     def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
-        key = (self.robot.name, self.channels, np.asarray(initial_reference, np.float64).tobytes())
-        settled = _SETTLED.get(key)
+        key = (self.robot.name, repr(self.ik.config), self.SETTLE_TICKS, self.channels,
+               np.asarray(initial_reference, np.float64).tobytes())
+        with _SETTLED_LOCK:
+            settled = _SETTLED.get(key)
         if settled is None:
-            settled = _SETTLED[key] = self._settle(initial_reference)
-            while len(_SETTLED) > SETTLED_CACHE_SIZE:
-                _SETTLED.pop(next(iter(_SETTLED)))
-        self._settled_q, tick = settled
+            settled = self._settle(initial_reference)
+            with _SETTLED_LOCK:
+                _SETTLED[key] = settled
+                while len(_SETTLED) > SETTLED_CACHE_SIZE:
+                    _SETTLED.pop(next(iter(_SETTLED)))
+        settled_q, tick = settled
+        self._settled_q = settled_q.copy()
         self.ik.reset(self._settled_q)
-        return replace(tick)
+        return _copied(tick)
 
     def _settle(self, initial_reference: np.ndarray) -> tuple[np.ndarray, RobotTick]:
         """The configuration the IK settles to from home on the first reference."""

@@ -17,17 +17,21 @@ from teleoplog.replay.stream import OperatorStream
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 
-def undelayed_trajectory(stream: OperatorStream, robot) -> np.ndarray:
-    """float64[T, C]: the reference channels as ``robot`` achieves ``stream`` with no delay.
+def undelayed_trajectory(stream: OperatorStream, robot,
+                         tick_ns: int = TICK_NS) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps_ns [T], achieved [T, C]): the reference channels as ``robot`` achieves
+    ``stream`` with no delay, on the replay's tick grid from the first sample to the last.
 
     ``robot`` is a fresh robot side (:mod:`teleoplog.replay.robot_side`) on the stream's
-    channels; it starts settled on the first sample, as in a replay, and steps once per
-    sample over the sample's interval.
+    channels; it starts settled on the first sample, as in a replay, and each tick tracks
+    the latest sample by then (what a receiver without delay would hold) for one tick.
     """
-    values = stream.values
-    achieved = np.empty_like(values, dtype=np.float64)
+    stamps, values = stream.stamps_ns, stream.values
+    ticks = np.arange(int(stamps[0]), int(stamps[-1]) + 1, tick_ns, dtype=np.int64)
+    latest = np.searchsorted(stamps, ticks, side="right") - 1
+    achieved = np.empty((len(ticks), values.shape[1]), dtype=np.float64)
     robot.reset(values[0])
-    steps_s = np.diff(stream.stamps_ns, prepend=stream.stamps_ns[0] - TICK_NS) / NS_PER_S
-    for i, (row, dt) in enumerate(zip(values, steps_s.tolist(), strict=True)):
-        achieved[i] = robot.step(row, dt).achieved
-    return achieved
+    dt = tick_ns / NS_PER_S
+    for i, sample in enumerate(latest.tolist()):
+        achieved[i] = robot.step(values[sample], dt).achieved
+    return ticks, achieved

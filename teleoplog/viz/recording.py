@@ -66,11 +66,13 @@ def _summary_markdown(data: ReplayData, robot_note: str) -> str:
         lines.append("- modes: " + ", ".join(f"{m} {n}" for m, n in modes.items()))
     if reader_summary.get("task"):
         lines.append(f"- recognised task: {reader_summary['task']}")
-    rms = reader_summary.get("feedback_rms")
-    if isinstance(rms, dict):
-        lines.append("- feedback RMS vs the non-delayed motion (Table S2): " + ", ".join(
-            f"{k} {1000 * rms[k]:.1f} mm" for k in CARTESIAN_CHANNELS
-            if isinstance(rms.get(k), float) and rms[k] == rms[k]))
+    for key, label in (("feedback_rms_vs_operator", "vs the operator's stream (the plots)"),
+                       ("feedback_rms", "vs the non-delayed motion (Table S2)")):
+        rms = reader_summary.get(key)
+        if isinstance(rms, dict):
+            lines.append(f"- feedback RMS {label}: " + ", ".join(
+                f"{k} {1000 * rms[k]:.1f} mm" for k in CARTESIAN_CHANNELS
+                if isinstance(rms.get(k), float) and rms[k] == rms[k]))
     packets = reader_summary.get("packets")
     if isinstance(packets, dict):
         lines.append("- packets: " + ", ".join(f"{k} {v}" for k, v in packets.items()))

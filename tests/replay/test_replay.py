@@ -63,11 +63,13 @@ def test_compensation_beats_the_delayed_robot(compensated, sample_model, test_lo
 def test_the_non_delayed_trajectory_is_the_robot_driven_without_network(compensated, test_log):
     out, result, summary = compensated
     from teleoplog.replay.robot_side import KinematicRobot
-    from teleoplog.replay.undelayed import undelayed_trajectory
 
+    # The sample log is on the 100 Hz tick grid: one IK step per operator sample.
     robot = KinematicRobot(result.channels, ReplayConfig().robot_model)
-    again = undelayed_trajectory(result.ideal, robot)
-    assert np.array_equal(again, result.undelayed)
+    robot.reset(result.ideal.values[0])
+    direct = np.array([robot.step(row, 0.01).achieved for row in result.ideal.values])
+    assert np.array_equal(result.undelayed_ns, result.ideal.stamps_ns)
+    assert np.array_equal(direct, result.undelayed)
     written = LogReader(out).columns(tp.ROBOT_UNDELAYED)
     assert np.array_equal(written.stamps_ns, result.ideal.stamps_ns)
     assert np.allclose(written.values, result.undelayed)
@@ -204,16 +206,46 @@ def test_a_cached_settle_is_the_settle_itself(test_log):
     from teleoplog.replay.stream import read_operator_stream
 
     stream = read_operator_stream(test_log)
-    first = stream.values[0]
+    first, model = stream.values[0], ReplayConfig().robot_model
     robot_side._SETTLED.clear()
-    fresh = robot_side.KinematicRobot(stream.channels, ReplayConfig().robot_model)
-    fresh.reset(first)
-    cached = robot_side.KinematicRobot(stream.channels, ReplayConfig().robot_model)
-    cached.reset(first)
+    uncached = robot_side.KinematicRobot(stream.channels, model)
+    settled_q, settled_tick = uncached._settle(first)
+    uncached.ik.reset(settled_q)
+    cached = robot_side.KinematicRobot(stream.channels, model)
+    cached.reset(first)          # fills the cache
+    hit = robot_side.KinematicRobot(stream.channels, model)
+    tick = hit.reset(first)      # served from it
     assert len(robot_side._SETTLED) == 1
-    assert np.array_equal(fresh.ik.q, cached.ik.q)
-    (settled_q, _), = robot_side._SETTLED.values()
-    again, _ = robot_side.KinematicRobot(stream.channels, ReplayConfig().robot_model)._settle(first)
-    assert np.array_equal(again, settled_q)
-    tick_a, tick_b = fresh.step(stream.values[1], 0.01), cached.step(stream.values[1], 0.01)
-    assert np.array_equal(tick_a.achieved, tick_b.achieved)
+    assert np.array_equal(hit.ik.q, uncached.ik.q)
+    assert np.array_equal(tick.achieved, settled_tick.achieved)
+    assert np.array_equal(tick.joint_positions, settled_tick.joint_positions)
+    tick.achieved[:] = np.nan    # a caller's change does not reach the cache
+    assert np.isfinite(hit.reset(first).achieved).all()
+    a, b = uncached.step(stream.values[1], 0.01), hit.step(stream.values[1], 0.01)
+    assert np.array_equal(a.achieved, b.achieved)
+    reordered = robot_side.KinematicRobot(stream.channels[::-1], model)
+    reordered.reset(first[::-1])
+    assert len(robot_side._SETTLED) == 2
+
+
+def test_robot_sides_share_the_model_but_not_its_workspace():
+    from teleoplog.replay.robot_side import KinematicRobot
+
+    model = ReplayConfig().robot_model
+    a, b = KinematicRobot(REFERENCE_CHANNELS, model), KinematicRobot(REFERENCE_CHANNELS, model)
+    assert a.robot.model is b.robot.model
+    assert a.robot.data is not b.robot.data
+
+
+def test_the_non_delayed_trajectory_runs_on_the_tick_grid_holding_each_sample(test_log):
+    from teleoplog.replay.robot_side import ReferenceRobot
+    from teleoplog.replay.stream import OperatorStream, read_operator_stream
+    from teleoplog.replay.undelayed import undelayed_trajectory
+
+    stream = read_operator_stream(test_log)
+    half = OperatorStream(stream.stamps_ns[::2], stream.values[::2], stream.channels)  # 50 Hz
+    stamps, achieved = undelayed_trajectory(half, ReferenceRobot(half.channels), 10_000_000)
+    assert np.array_equal(np.diff(stamps), np.full(len(stamps) - 1, 10_000_000))
+    assert stamps[0] == half.stamps_ns[0] and stamps[-1] == half.stamps_ns[-1]
+    assert np.array_equal(achieved[0::2], half.values)
+    assert np.array_equal(achieved[1::2], half.values[:-1])  # held until the next sample

@@ -117,13 +117,17 @@ def _cm(value: float | None) -> str:
 
 def _operator_line(result) -> str:
     """Against the operator's own stream: the channels the IK cannot follow even undelayed."""
-    worst = max(result.undelayed_rms, key=result.undelayed_rms.get)
-    if result.undelayed_rms[worst] == 0.0:
+    known = {c: v for c, v in result.undelayed_rms.items() if math.isfinite(v)}
+    if not known:
+        return "(the robot's motion without delay could not be evaluated)"
+    worst = max(known, key=known.get)
+    if known[worst] == 0.0:
         return "(no IK: the non-delayed motion is the operator's own)"
     from teleoplog.channels import is_cartesian
 
-    ratios = [row["ratio"] for row in result.table_vs_operator.values()]
-    error = result.undelayed_rms[worst]
+    ratios = [row["ratio"] for row in result.table_vs_operator.values()
+              if math.isfinite(row["ratio"])]
+    error = known[worst]
     amount = f"{error * 100:.2f} cm" if is_cartesian(worst) else f"{error:.3f} rad"
     return (f"(the non-delayed motion is the robot's without delay; the IK alone is off the "
             f"operator's stream by up to {amount} on {worst}; "

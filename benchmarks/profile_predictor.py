@@ -1,0 +1,62 @@
+"""Where the prescient predictor's time goes in a replay: wall time per tick of its parts.
+
+Run: ``python benchmarks/profile_predictor.py``. Trains the demo model on the sample
+Multiple Tasks training set, replays 11 of the 41 test motions without the IK, and prints
+each part's time averaged over all ticks (a part's time includes the parts it calls; the
+timers add about 1 us per call). Not a benchmark row: a profile for docs/predictor.md.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from teleoplog import predictors  # noqa: E402
+from teleoplog.demo import sample_logs_dir, train_demo_model  # noqa: E402
+from teleoplog.promp import conditioning, recognition  # noqa: E402
+from teleoplog.promp.prescient import PrescientPredictor  # noqa: E402
+from teleoplog.replay.api import replay_log  # noqa: E402
+from teleoplog.replay.config import ReplayConfig  # noqa: E402
+
+PARTS = [
+    (PrescientPredictor, "step"), (PrescientPredictor, "_observe"),
+    (PrescientPredictor, "_update_mode"), (PrescientPredictor, "_output"),
+    (PrescientPredictor, "_refit"), (PrescientPredictor, "_predict"),
+    (PrescientPredictor, "_recognise"), (PrescientPredictor, "_diverges"),
+    (conditioning.ChannelwisePosterior, "condition"), (recognition.RunningDistances, "add"),
+    (recognition.TaskBank, "modulated_distances"), (predictors.ObservationFilter, "accept"),
+]
+
+
+def _timed(seconds: dict[str, float], name: str, function):
+    def wrapper(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            seconds[name] = seconds.get(name, 0.0) + time.perf_counter() - start
+    return wrapper
+
+
+def main() -> None:
+    logs = sample_logs_dir() / "multiple-tasks"
+    files = sorted((logs / "test").rglob("*.mcap"))[::4]
+    config = ReplayConfig(ik=False)
+    with tempfile.TemporaryDirectory() as folder:
+        model = train_demo_model(logs, Path(folder))
+        replay_log(files[0], None, model, config)  # warm-up
+        seconds: dict[str, float] = {}
+        for owner, name in PARTS:
+            setattr(owner, name, _timed(seconds, name, getattr(owner, name)))
+        ticks = sum(replay_log(f, None, model, config)[1]["ticks"] for f in files)
+    print(f"{len(files)} test motions, {ticks} ticks, no IK; us per tick:")
+    for name, value in sorted(seconds.items(), key=lambda item: -item[1]):
+        print(f"  {name:22s} {value / ticks * 1e6:7.1f}")
+
+
+if __name__ == "__main__":
+    main()
