@@ -69,3 +69,7 @@ def test_foot_footprint_is_read_again_when_the_urdf_changes(tmp_path):
     x0, x1, y0, y1 = DEFAULT_FOOTPRINT
     missing = foot_footprint(str(urdf), "r_foot", pin.SE3.Identity())
     assert np.allclose(np.ptp(missing[:, :2], axis=0), [x1 - x0, y1 - y0])
+    for unreadable in ("0.3 wide 0.01", "0.3 0.1"):  # not a number, too few numbers
+        write(unreadable, 3_000_000_000 + len(unreadable))
+        fallback = foot_footprint(str(urdf), "l_foot", pin.SE3.Identity())
+        assert np.allclose(np.ptp(fallback[:, :2], axis=0), [x1 - x0, y1 - y0])
