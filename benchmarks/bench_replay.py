@@ -35,7 +35,7 @@ def _ticks_per_second(log: Path, model: Path, config: ReplayConfig, repeats: int
 
 
 @contextlib.contextmanager
-def _timing(seconds: dict[str, float], parts: dict[str, tuple[object, str]]) -> Iterator[None]:
+def timing(seconds: dict[str, float], parts: dict[str, tuple[object, str]]) -> Iterator[None]:
     """Accumulate the wall time of each ``owner.method`` in ``seconds[part]`` meanwhile."""
     originals = {part: (owner, name, getattr(owner, name)) for part, (owner, name) in
                  parts.items()}
@@ -72,7 +72,7 @@ def _breakdown(log: Path, model: Path, config: ReplayConfig) -> dict[str, float]
              "robot": (robot, "step"), "undelayed": (api, "undelayed_trajectory")}
     seconds: dict[str, float] = {}
     replay_log(log, None, model, config)  # warm caches
-    with _timing(seconds, parts):
+    with timing(seconds, parts):
         start = time.perf_counter()
         _, summary = replay_log(log, None, model, config)
         total = time.perf_counter() - start

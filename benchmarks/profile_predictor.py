@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parent)]
+
+from bench_replay import timing  # noqa: E402
 
 from teleoplog import predictors  # noqa: E402
 from teleoplog.demo import sample_logs_dir, train_demo_model  # noqa: E402
@@ -32,16 +33,6 @@ PARTS = [
 ]
 
 
-def _timed(seconds: dict[str, float], name: str, function):
-    def wrapper(*args, **kwargs):
-        start = time.perf_counter()
-        try:
-            return function(*args, **kwargs)
-        finally:
-            seconds[name] = seconds.get(name, 0.0) + time.perf_counter() - start
-    return wrapper
-
-
 def main() -> None:
     logs = sample_logs_dir() / "multiple-tasks"
     files = sorted((logs / "test").rglob("*.mcap"))[::4]
@@ -50,9 +41,8 @@ def main() -> None:
         model = train_demo_model(logs, Path(folder))
         replay_log(files[0], None, model, config)  # warm-up
         seconds: dict[str, float] = {}
-        for owner, name in PARTS:
-            setattr(owner, name, _timed(seconds, name, getattr(owner, name)))
-        ticks = sum(replay_log(f, None, model, config)[1]["ticks"] for f in files)
+        with timing(seconds, {name: (owner, name) for owner, name in PARTS}):
+            ticks = sum(replay_log(f, None, model, config)[1]["ticks"] for f in files)
     print(f"{len(files)} test motions, {ticks} ticks, no IK; us per tick:")
     for name, value in sorted(seconds.items(), key=lambda item: -item[1]):
         print(f"  {name:22s} {value / ticks * 1e6:7.1f}")
