@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from teleoplog.timebase import TICK_NS
-
 
 def phase_of(time_since_onset_ns: int, alpha: float, mean_duration_ns: int) -> float:
     """v = alpha t* / T_k clamped to [0, 1] (S23 with the time modulation of S18)."""
@@ -28,17 +26,7 @@ def phases_at(times_since_onset_ns: np.ndarray, alpha: float,
                    0.0, 1.0)
 
 
-def anticipation_times(now_ns: int, onset_ns: int, tau_b_ns: int, horizon_ticks: int,
-                       tick_ns: int = TICK_NS) -> np.ndarray:
-    """Times since the onset [1 + H] (int64 ns): the reference's (S26), then one per
-    following tick."""
-    return (now_ns - onset_ns + tau_b_ns) + np.arange(horizon_ticks + 1, dtype=np.int64) \
-        * tick_ns
-
-
-def anticipation_phases(now_ns: int, onset_ns: int, tau_b_ns: int, alpha: float,
-                        mean_duration_ns: int, horizon_ticks: int,
-                        tick_ns: int = TICK_NS) -> np.ndarray:
-    """Phases [1 + H]: the reference's (S26), then one per following tick."""
-    return phases_at(anticipation_times(now_ns, onset_ns, tau_b_ns, horizon_ticks, tick_ns),
-                     alpha, mean_duration_ns)
+def anticipation_time(now_ns: int, onset_ns: int, tau_b_ns: int) -> int:
+    """The time since the onset at which tick ``now_ns`` reads its reference, (t - t0) +
+    tau_b (S26); the horizon's samples follow one tick apart."""
+    return now_ns - onset_ns + tau_b_ns

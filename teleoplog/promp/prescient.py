@@ -44,7 +44,7 @@ from teleoplog.predictors import (
     PredictorOutput,
     empty_output,
 )
-from teleoplog.promp.anticipation import phase_of, phases_at
+from teleoplog.promp.anticipation import anticipation_time, phase_of, phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import RunningDistances, TaskBank
@@ -487,7 +487,7 @@ class PrescientPredictor:
     def _predict(self, now_ns: int, tau_b_ns: int) -> np.ndarray:
         """Posterior mean at the reference phase and the horizon phases [1 + H, C] (S26)."""
         motion = self._motion
-        start = now_ns - motion.onset_ns + tau_b_ns                    # (t - t0) + tau_b
+        start = anticipation_time(now_ns, motion.onset_ns, tau_b_ns)
         phi = self._reading(motion).basis.rows(start, 1 + self.config.horizon_ticks)
         return motion.posterior.mean_at(phi)
 

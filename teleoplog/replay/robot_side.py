@@ -133,8 +133,7 @@ class KinematicRobot:
                 while len(_SETTLED) > SETTLED_CACHE_SIZE:
                     _SETTLED.pop(next(iter(_SETTLED)))
         settled_q, tick = settled
-        self._settled_q = settled_q.copy()
-        self.ik.reset(self._settled_q)
+        self.ik.reset(settled_q)  # copies it
         return _copied(tick)
 
     def _settle(self, initial_reference: np.ndarray) -> tuple[np.ndarray, RobotTick]:

@@ -3,7 +3,7 @@
 Table S2 measures "the difference with the non-delayed trajectories". Without the IK the
 non-delayed trajectory is the operator's stream itself. With it, it is what the robot
 would have done had every sample arrived at once: the same robot side driven by the
-operator's stream, sample by sample. Comparing the feedback with it isolates what the
+operator's stream, tick by tick. Comparing the feedback with it isolates what the
 delay (and its compensation) changes; comparing with the operator's stream also counts
 what the IK cannot follow even without delay (postures weighted 0.11 that conflict with
 the hand tasks), which no predictor can remove.
