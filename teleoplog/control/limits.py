@@ -68,37 +68,15 @@ def position_limits(
     return lower, upper
 
 
-def joint_velocity_box(
-    joint_positions: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    velocity_limit: np.ndarray,
-    dt: float,
-    gain: float,
-    out_lower: np.ndarray,
-    out_upper: np.ndarray,
-) -> None:
+class JointVelocityBoxes:
     """Box on the joint velocities for one step of ``dt`` (S1's ``A qdot <= b`` part).
 
     ``max(-vmax, gain (q_min - q) / dt) <= qdot <= min(vmax, gain (q_max - q) / dt)``:
     the velocity bound and the position limit, approached geometrically (``gain`` of the
     remaining distance per step). A joint already outside its limits is allowed to move
-    back at full speed, so the box is never empty. Written into ``out_lower``/``out_upper``.
-    """
-    np.multiply(lower - joint_positions, gain / dt, out=out_lower)
-    np.maximum(out_lower, -velocity_limit, out=out_lower)
-    np.minimum(out_lower, velocity_limit, out=out_lower)
-    np.multiply(upper - joint_positions, gain / dt, out=out_upper)
-    np.minimum(out_upper, velocity_limit, out=out_upper)
-    np.maximum(out_upper, out_lower, out=out_upper)
-
-
-
-class JointVelocityBoxes:
-    """:func:`joint_velocity_box` for fixed limits, into preallocated arrays, per tick.
-
-    The same bounds to the bit, without temporaries (a tick's box is eight in-place
-    operations on the joint vector).
+    back at full speed, so the box is never empty. The limits are fixed at construction;
+    :meth:`fill` writes a step's bounds into preallocated arrays without temporaries
+    (the IK calls it every tick).
     """
 
     def __init__(
@@ -123,3 +101,19 @@ class JointVelocityBoxes:
         np.multiply(out_upper, rate, out=out_upper)
         np.minimum(out_upper, self._velocity_limit, out=out_upper)
         np.maximum(out_upper, out_lower, out=out_upper)
+
+
+def joint_velocity_box(
+    joint_positions: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    velocity_limit: np.ndarray,
+    dt: float,
+    gain: float,
+    out_lower: np.ndarray,
+    out_upper: np.ndarray,
+) -> None:
+    """:class:`JointVelocityBoxes` for one step with these limits, into ``out_lower`` and
+    ``out_upper``."""
+    JointVelocityBoxes(lower, upper, velocity_limit).fill(
+        joint_positions, dt, gain, out_lower, out_upper)

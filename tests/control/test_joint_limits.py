@@ -64,15 +64,17 @@ def test_control_position_limits_only_tighten():
     assert upper[-1] == 0.07
 
 
-def test_preallocated_boxes_are_the_same_to_the_bit():
+def test_preallocated_boxes_follow_the_formula_inside_near_and_outside_the_limits():
     rng = np.random.default_rng(3)
     lower, upper = -rng.uniform(0.1, 2.0, 40), rng.uniform(0.1, 2.0, 40)
     vmax = rng.uniform(0.5, 5.0, 40)
     boxes = JointVelocityBoxes(lower, upper, vmax)
     for _ in range(20):
         q = rng.uniform(-3.0, 3.0, 40)  # inside, near and outside the limits
-        expected_lo, expected_hi = np.zeros(40), np.zeros(40)
-        joint_velocity_box(q, lower, upper, vmax, 0.01, 0.5, expected_lo, expected_hi)
+        expected_lo = np.clip(0.5 * (lower - q) / 0.01, -vmax, vmax)
+        expected_hi = np.maximum(np.minimum(0.5 * (upper - q) / 0.01, vmax), expected_lo)
         lo, hi = np.full(40, np.nan), np.full(40, np.nan)
         boxes.fill(q, 0.01, 0.5, lo, hi)
-        assert np.array_equal(lo, expected_lo) and np.array_equal(hi, expected_hi)
+        np.testing.assert_allclose(lo, expected_lo, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(hi, expected_hi, rtol=1e-12, atol=1e-12)
+        assert np.all(lo <= hi)
