@@ -4,7 +4,7 @@ batch scaling over workers. Run: ``python benchmarks/run.py replay``.
 The breakdown times the parts of one replay (wall clock per tick, averaged over the log):
 the receiver's poll, the predictor's step, the robot side's step (the IK, or a copy
 without it), the robot driven without delay (Table S2's non-delayed trajectory, one IK
-step per operator sample), and the rest of the loop (storing the tick, the summary).
+step per tick of the operator stream), and the rest (set-up, storing the ticks, summary).
 """
 
 from __future__ import annotations
