@@ -5,6 +5,9 @@ The breakdown times the parts of one replay (wall clock per tick, averaged over 
 the receiver's poll, the predictor's step, the robot side's step (the IK, or a copy
 without it), the robot driven without delay (Table S2's non-delayed trajectory, one IK
 step per tick of the operator stream), and the rest (set-up, storing the ticks, summary).
+Every replay computes its non-delayed pass (the cache of
+:mod:`teleoplog.replay.undelayed` is cleared first) except in the row "the log replayed
+again", where it is the one cached by the previous replay of the same log.
 """
 
 from __future__ import annotations
@@ -17,16 +20,22 @@ from pathlib import Path
 
 from teleoplog.batch import plan_jobs, run_jobs
 from teleoplog.demo import sample_logs_dir, train_demo_model
+from teleoplog.replay import undelayed
 from teleoplog.replay.api import replay_job, replay_log
 from teleoplog.replay.config import ReplayConfig
 
 LOGS = sample_logs_dir() / "multiple-tasks"
 
 
-def _ticks_per_second(log: Path, model: Path, config: ReplayConfig, repeats: int) -> float:
+def _ticks_per_second(log: Path, model: Path, config: ReplayConfig, repeats: int,
+                      cold: bool = True) -> float:
+    """The best of ``repeats`` replays; ``cold``: each computes its non-delayed pass
+    (else the pass is the one cached by the previous replay of the log)."""
     best = float("inf")
     ticks = 0
     for _ in range(repeats):
+        if cold:
+            undelayed.clear_cache()
         start = time.perf_counter()
         _, summary = replay_log(log, None, model, config)
         best = min(best, time.perf_counter() - start)
@@ -63,23 +72,21 @@ def _breakdown(log: Path, model: Path, config: ReplayConfig) -> dict[str, float]
     from teleoplog.net.receiver import Receiver
     from teleoplog.predictors import DelayedPredictor
     from teleoplog.promp.prescient import PrescientPredictor
-    from teleoplog.replay import api
     from teleoplog.replay.robot_side import KinematicRobot, ReferenceRobot
 
     predictor = DelayedPredictor if config.predictor == "delayed" else PrescientPredictor
     robot = KinematicRobot if config.ik else ReferenceRobot
     parts = {"poll": (Receiver, "poll_list"), "predictor": (predictor, "step"),
-             "robot": (robot, "step"), "undelayed": (api, "undelayed_trajectory")}
+             "robot": (robot, "step"), "undelayed": (undelayed, "undelayed_trajectory")}
     seconds: dict[str, float] = {}
-    replay_log(log, None, model, config)  # warm caches
+    replay_log(log, None, model, config)  # warm caches (the settle, the model)
+    undelayed.clear_cache()
     with timing(seconds, parts):
         start = time.perf_counter()
         _, summary = replay_log(log, None, model, config)
         total = time.perf_counter() - start
     ticks = summary["ticks"]
     per_tick = {part: value / ticks * 1e6 for part, value in seconds.items()}
-    # The undelayed pass steps a robot too: the loop's robot is the difference.
-    per_tick["robot"] -= per_tick.get("undelayed", 0.0)
     per_tick["rest"] = total / ticks * 1e6 - sum(per_tick.values())
     per_tick["total"] = total / ticks * 1e6
     return per_tick
@@ -102,6 +109,7 @@ def run(quick: bool) -> list[dict]:
         model = train_demo_model(LOGS, out)
         repeats = 1 if quick else 3
         full = _ticks_per_second(log, model, ReplayConfig(), repeats)
+        again = _ticks_per_second(log, model, ReplayConfig(), repeats, cold=False)
         no_ik = _ticks_per_second(log, model, ReplayConfig(ik=False), repeats)
         delayed = _ticks_per_second(log, model, ReplayConfig(ik=False, predictor="delayed"),
                                     repeats)
@@ -113,6 +121,8 @@ def run(quick: bool) -> list[dict]:
     rows = [
         {"name": "replay with IK (promp)", "value": full, "unit": "ticks/s",
          "peer": "real time (100 ticks/s)", "speedup": full / 100},
+        {"name": "replay with IK (promp), the log replayed again", "value": again,
+         "unit": "ticks/s", "peer": "real time (100 ticks/s)", "speedup": again / 100},
         {"name": "replay without IK (promp)", "value": no_ik, "unit": "ticks/s",
          "peer": "real time (100 ticks/s)", "speedup": no_ik / 100},
         {"name": "replay without IK (delayed)", "value": delayed, "unit": "ticks/s",

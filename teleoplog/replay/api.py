@@ -19,7 +19,7 @@ from teleoplog.replay.loop import ReplayResult, run_replay
 from teleoplog.replay.output import write_replay
 from teleoplog.replay.robot_side import make_robot_side
 from teleoplog.replay.stream import read_operator_stream
-from teleoplog.replay.undelayed import undelayed_trajectory
+from teleoplog.replay.undelayed import cached_undelayed_trajectory
 from teleoplog.timebase import NS_PER_S
 
 
@@ -106,10 +106,11 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
     robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model)
     result = run_replay(stream, predictor, robot, config, progress)
     if config.ik:
-        without_network = make_robot_side(config.robot_side, config.ik, channels,
-                                          config.robot_model, cameras=False)
-        result.undelayed_ns, result.undelayed = undelayed_trajectory(
-            result.ideal, without_network, config.tick_ns)
+        result.undelayed_ns, result.undelayed = cached_undelayed_trajectory(
+            result.ideal, (config.robot_side, config.robot_model),
+            lambda: make_robot_side(config.robot_side, config.ik, channels,
+                                    config.robot_model, cameras=False),
+            config.tick_ns)
     summary = summarize_result(result)
     if out is not None:
         inputs = [source] + ([model_path] if model_path is not None else [])

@@ -91,6 +91,10 @@ class ReferenceRobot:
     def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
         return RobotTick(np.array(reference, dtype=np.float64))
 
+    def step_achieved(self, reference: np.ndarray, dt: float) -> np.ndarray:
+        """One tick, returning only what was achieved (``step(...).achieved``)."""
+        return np.array(reference, dtype=np.float64)
+
 
 class KinematicRobot:
     """The whole-body IK of S1; the robot follows its joint commands exactly."""
@@ -107,14 +111,19 @@ class KinematicRobot:
         self.ik = WholeBodyIK(self.robot)
         self._achieved_index: np.ndarray | None = None
 
-    def _tick(self, result) -> RobotTick:
+    def _achieved(self, result) -> np.ndarray:
+        """The IK result's achieved values on this robot side's channels (a new array)."""
         if self._achieved_index is None:
             self._achieved_index = np.array([result.channels.index(c) for c in self.channels])
             self._frame_slots = [(name, i) for i, name in enumerate(result.frame_names)
                                  if name in FRAME_NAMES]
+        return result.achieved[self._achieved_index]
+
+    def _tick(self, result) -> RobotTick:
+        achieved = self._achieved(result)
         placements = result.frame_placements
         return RobotTick(
-            achieved=result.achieved[self._achieved_index],
+            achieved=achieved,
             joint_names=result.joint_names,
             joint_positions=result.joint_positions,  # a new array at each access
             frames={name: placements[i].homogeneous for name, i in self._frame_slots},
@@ -150,6 +159,11 @@ class KinematicRobot:
 
     def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
         return self._tick(self.ik.step(reference, self.channels, dt=dt))
+
+    def step_achieved(self, reference: np.ndarray, dt: float) -> np.ndarray:
+        """One tick, returning only what was achieved: no frames or joint states are
+        gathered (the non-delayed pass of :mod:`teleoplog.replay.undelayed` needs no more)."""
+        return self._achieved(self.ik.step(reference, self.channels, dt=dt))
 
 
 class SimulatedRobot(KinematicRobot):
@@ -214,6 +228,10 @@ class SimulatedRobot(KinematicRobot):
             tick.images = self._camera_images()
         self._ticks += 1
         return tick
+
+    def step_achieved(self, reference: np.ndarray, dt: float) -> np.ndarray:
+        """One tick with physics, returning only what was measured as achieved."""
+        return self.step(reference, dt).achieved
 
 
 def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str,

@@ -7,14 +7,29 @@ operator's stream, tick by tick. Comparing the feedback with it isolates what th
 delay (and its compensation) changes; comparing with the operator's stream also counts
 what the IK cannot follow even without delay (postures weighted 0.11 that conflict with
 the hand tasks), which no predictor can remove.
+
+The trajectory depends on the stream and the robot side only, not on the network or the
+predictor, so :func:`cached_undelayed_trajectory` computes it once per process for the
+replays of one log under several networks or predictors (Table S2 replays every motion
+with and without compensation; a delay sweep, under every delay).
 """
 
 from __future__ import annotations
+
+import hashlib
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
 
 import numpy as np
 
 from teleoplog.replay.stream import OperatorStream
 from teleoplog.timebase import NS_PER_S, TICK_NS
+
+CACHE_SIZE = 16
+"""Non-delayed trajectories kept per process (a few hundred kB each)."""
+_CACHE: OrderedDict[tuple, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+_CACHE_LOCK = threading.Lock()
 
 
 def undelayed_trajectory(stream: OperatorStream, robot,
@@ -33,5 +48,40 @@ def undelayed_trajectory(stream: OperatorStream, robot,
     robot.reset(values[0])
     dt = tick_ns / NS_PER_S
     for i, sample in enumerate(latest.tolist()):
-        achieved[i] = robot.step(values[sample], dt).achieved
+        achieved[i] = robot.step_achieved(values[sample], dt)
     return ticks, achieved
+
+
+def stream_digest(stream: OperatorStream) -> str:
+    """A digest of a stream's content: channels, stamps and values (not its source)."""
+    digest = hashlib.sha256("\0".join(stream.channels).encode())
+    digest.update(np.ascontiguousarray(stream.stamps_ns, dtype=np.int64).tobytes())
+    digest.update(np.ascontiguousarray(stream.values, dtype=np.float64).tobytes())
+    return digest.hexdigest()
+
+
+def cached_undelayed_trajectory(stream: OperatorStream, robot_key: Hashable,
+                                make_robot: Callable[[], object],
+                                tick_ns: int = TICK_NS) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`undelayed_trajectory` of ``stream`` on the robot side ``make_robot()``,
+    computed once per process for a stream's content, ``robot_key`` (what identifies the
+    robot side: its kind and model) and ``tick_ns``; returns copies."""
+    key = (stream_digest(stream), robot_key, int(tick_ns))
+    with _CACHE_LOCK:
+        cached = _CACHE.get(key)
+        if cached is not None:
+            _CACHE.move_to_end(key)
+    if cached is None:
+        cached = undelayed_trajectory(stream, make_robot(), tick_ns)
+        with _CACHE_LOCK:
+            _CACHE[key] = cached
+            while len(_CACHE) > CACHE_SIZE:
+                _CACHE.popitem(last=False)
+    ticks, achieved = cached
+    return ticks.copy(), achieved.copy()
+
+
+def clear_cache() -> None:
+    """Forget the cached trajectories (benchmarks time a replay's first pass with this)."""
+    with _CACHE_LOCK:
+        _CACHE.clear()

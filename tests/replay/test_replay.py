@@ -249,3 +249,33 @@ def test_the_non_delayed_trajectory_runs_on_the_tick_grid_holding_each_sample(te
     assert stamps[0] == half.stamps_ns[0] and stamps[-1] == half.stamps_ns[-1]
     assert np.array_equal(achieved[0::2], half.values)
     assert np.array_equal(achieved[1::2], half.values[:-1])  # held until the next sample
+
+
+def test_the_non_delayed_trajectory_is_computed_once_per_stream_and_robot(test_log):
+    from teleoplog.replay import undelayed
+    from teleoplog.replay.robot_side import ReferenceRobot
+    from teleoplog.replay.stream import OperatorStream, read_operator_stream
+
+    stream = read_operator_stream(test_log)
+    made = []
+
+    def make_robot():
+        made.append(1)
+        return ReferenceRobot(stream.channels)
+
+    undelayed.clear_cache()
+    first = undelayed.cached_undelayed_trajectory(stream, ("reference",), make_robot)
+    first[1][:] = np.nan  # the caller's copy: the cached trajectory is untouched
+    again = undelayed.cached_undelayed_trajectory(stream, ("reference",), make_robot)
+    assert len(made) == 1
+    direct = undelayed.undelayed_trajectory(stream, ReferenceRobot(stream.channels))
+    assert np.array_equal(again[0], direct[0]) and np.array_equal(again[1], direct[1])
+    # Another robot side, another tick, or other content is another trajectory.
+    undelayed.cached_undelayed_trajectory(stream, ("other",), make_robot)
+    undelayed.cached_undelayed_trajectory(stream, ("reference",), make_robot, 20_000_000)
+    moved = OperatorStream(stream.stamps_ns, stream.values + 1e-9, stream.channels)
+    undelayed.cached_undelayed_trajectory(moved, ("reference",), make_robot)
+    assert len(made) == 4
+    undelayed.clear_cache()
+    undelayed.cached_undelayed_trajectory(stream, ("reference",), make_robot)
+    assert len(made) == 5
