@@ -110,6 +110,7 @@ def run(quick: bool) -> list[dict]:
         repeats = 1 if quick else 3
         full = _ticks_per_second(log, model, ReplayConfig(), repeats)
         again = _ticks_per_second(log, model, ReplayConfig(), repeats, cold=False)
+        no_pass = _ticks_per_second(log, model, ReplayConfig(undelayed_pass=False), repeats)
         no_ik = _ticks_per_second(log, model, ReplayConfig(ik=False), repeats)
         delayed = _ticks_per_second(log, model, ReplayConfig(ik=False, predictor="delayed"),
                                     repeats)
@@ -123,6 +124,8 @@ def run(quick: bool) -> list[dict]:
          "peer": "real time (100 ticks/s)", "speedup": full / 100},
         {"name": "replay with IK (promp), the log replayed again", "value": again,
          "unit": "ticks/s", "peer": "real time (100 ticks/s)", "speedup": again / 100},
+        {"name": "replay with IK (promp), without the non-delayed pass", "value": no_pass,
+         "unit": "ticks/s", "peer": "real time (100 ticks/s)", "speedup": no_pass / 100},
         {"name": "replay without IK (promp)", "value": no_ik, "unit": "ticks/s",
          "peer": "real time (100 ticks/s)", "speedup": no_ik / 100},
         {"name": "replay without IK (delayed)", "value": delayed, "unit": "ticks/s",

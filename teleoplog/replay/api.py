@@ -45,14 +45,17 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
 
     ``feedback_rms`` is against the non-delayed trajectory (Table S2): the robot side
     driven without delay (:mod:`teleoplog.replay.undelayed`; the operator's stream
-    without the IK); ``feedback_rms_vs_operator`` against the operator's own stream; and
-    ``undelayed_rms`` is the robot's own error without delay (zero without the IK).
+    without the IK, or when that pass was skipped: ``feedback_reference`` says which);
+    ``feedback_rms_vs_operator`` against the operator's own stream; and
+    ``undelayed_rms`` is the robot's own error without delay (zero without the pass).
     """
     ideal = result.ideal
     if result.undelayed is None:
         undelayed_ns, undelayed = ideal.stamps_ns, ideal.values
+        reference = "operator"
     else:
         undelayed_ns, undelayed = result.undelayed_ns, result.undelayed
+        reference = "undelayed"
     rms = tracking_rms(undelayed_ns, undelayed, result.feedback_ns, result.feedback)
     vs_operator = tracking_rms(ideal.stamps_ns, ideal.values, result.feedback_ns,
                                result.feedback)
@@ -62,6 +65,7 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
     stats = result.receiver_stats
     return {
         "ticks": len(result.ticks.tick_ns),
+        "feedback_reference": reference,
         "feedback_rms": _rms_or_none(rms, result.channels),
         "feedback_rms_vs_operator": _rms_or_none(vs_operator, result.channels),
         "undelayed_rms": _rms_or_none(own, result.channels),
@@ -105,7 +109,7 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
     predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
     robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model)
     result = run_replay(stream, predictor, robot, config, progress)
-    if config.ik:
+    if config.ik and config.undelayed_pass:
         result.undelayed_ns, result.undelayed = cached_undelayed_trajectory(
             result.ideal, (config.robot_side, config.robot_model),
             lambda: make_robot_side(config.robot_side, config.ik, channels,

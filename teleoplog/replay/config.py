@@ -39,6 +39,10 @@ class ReplayConfig:
     predictor: str = "promp"
     ik: bool = True
     robot_side: str = "kinematic"
+    undelayed_pass: bool = True
+    """With the IK, also drive the robot side with the operator's stream and no network
+    (Table S2's non-delayed trajectory, ``/robot/undelayed``; one more IK step per tick).
+    Without it, ``feedback_rms`` is against the operator's stream."""
     controller_rate_hz: float = 50.0
     """The compensation sends references to the controller at 50 Hz (Appendix III-A)."""
     tick_rate_hz: float = 100.0

@@ -279,3 +279,20 @@ def test_the_non_delayed_trajectory_is_computed_once_per_stream_and_robot(test_l
     undelayed.clear_cache()
     undelayed.cached_undelayed_trajectory(stream, ("reference",), make_robot)
     assert len(made) == 5
+
+
+def test_the_non_delayed_pass_can_be_skipped(tmp_path, compensated, test_log):
+    _, with_pass, summary = compensated
+    out = tmp_path / "no_pass.mcap"
+    result = CliRunner().invoke(cli, ["replay", str(test_log), "--predictor", "delayed",
+                                      "--seed", "3", "--no-undelayed-pass", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "against the operator's stream" in result.output
+    assert tp.ROBOT_UNDELAYED not in LogReader(out).topics()
+    assert tp.ROBOT_ACHIEVED in LogReader(out).topics()
+    skipped, without = replay_log(test_log, None, None,
+                                  ReplayConfig(seed=3, predictor="delayed", undelayed_pass=False))
+    assert skipped.undelayed is None and without["feedback_reference"] == "operator"
+    assert without["feedback_rms"] == without["feedback_rms_vs_operator"]
+    assert summary["feedback_reference"] == "undelayed"
+    assert with_pass.undelayed is not None

@@ -44,6 +44,10 @@ def replay_options(function):
                      help="An adaptive jitter buffer instead of a fixed one."),
         click.option("--no-ik", is_flag=True, help="Skip the whole-body IK: the robot achieves "
                                                    "the reference exactly."),
+        click.option("--no-undelayed-pass", is_flag=True,
+                     help="Skip Table S2's non-delayed pass (the robot driven without delay, "
+                          "one more IK step per tick): feedback RMS is then against the "
+                          "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
         click.option("--seed", type=int, default=0, show_default=True),
@@ -80,8 +84,9 @@ def _progress(label: str, length: int):
 def _config(options: dict) -> ReplayConfig:
     delays_from = options.pop("delays_from")
     no_ik = options.pop("no_ik")
+    no_undelayed_pass = options.pop("no_undelayed_pass")
     options.pop("model")
-    return ReplayConfig(**options, ik=not no_ik,
+    return ReplayConfig(**options, ik=not no_ik, undelayed_pass=not no_undelayed_pass,
                         delays_from=str(delays_from) if delays_from else None)
 
 
@@ -107,7 +112,10 @@ def replay(log: Path, out: Path, as_json: bool, **options) -> None:
     hands = [c for c in rms if "hand" in c]
     click.echo(f"wrote {out}: {summary['ticks']} ticks, task {summary['task']}, "
                f"modes {summary['modes']}")
-    click.echo("feedback RMS (cm): " + ", ".join(f"{c} {_cm(rms[c])}" for c in hands))
+    against = {"undelayed": "the robot without delay",
+               "operator": "the operator's stream"}[summary["feedback_reference"]]
+    click.echo(f"feedback RMS against {against} (cm): "
+               + ", ".join(f"{c} {_cm(rms[c])}" for c in hands))
 
 
 def _cm(value: float | None) -> str:
