@@ -11,9 +11,9 @@ continuous range (a grid over [min S_alpha / 1.25, max S_alpha * 1.25] refined b
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from teleoplog.promp.basis import RBFBasis
+from teleoplog.promp.bounded_search import minimize_bounded
 
 MAX_FIT_POINTS = 150
 """Observations used in a fit (evenly subsampled beyond this, to bound its cost)."""
@@ -76,9 +76,8 @@ def continuous_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
         return float(alpha_fit_errors(np.array([alpha]), t_fit, y_fit, weight_mean,
                                       duration_s, basis, inv_scales)[0])
 
-    result = minimize_scalar(objective, bounds=(lower, upper), method="bounded",
-                             options={"xatol": 1e-4 * grid[best]})
-    return float(result.x) if result.fun <= errors[best] else float(grid[best])
+    alpha, value = minimize_bounded(objective, lower, upper, xatol=1e-4 * grid[best])
+    return float(alpha) if value <= errors[best] else float(grid[best])
 
 
 def covariance_factors(weight_cov: np.ndarray, rtol: float = 1e-12,
@@ -98,37 +97,63 @@ def covariance_factors(weight_cov: np.ndarray, rtol: float = 1e-12,
     return vectors[:, :, -rank:] * np.sqrt(np.maximum(values[:, None, -rank:], 0.0))
 
 
-def log_marginal_likelihoods(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
-                             weight_mean: np.ndarray, cov_factors: np.ndarray,
-                             duration_s: float, basis: RBFBasis,
-                             noise_var: np.ndarray) -> np.ndarray:
-    """log p(y | alpha) of the observations under the ProMP of S14, for each alpha [A].
+class MarginalLikelihood:
+    """log p(y | alpha) of fixed observations under a task's ProMP of S14, for any alphas.
 
     Per channel, y ~ N(Phi mu, sigma^2 I + B B^T) with B = Phi L (Sigma = L L^T, rank r).
     With the residual e = y - Phi mu, G = L^T Phi^T Phi L and q = L^T Phi^T e (Woodbury and
     Sylvester): e^T (.)^-1 e = (e^T e - q^T (sigma^2 I + G)^-1 q) / sigma^2 and
     log det (.) = n log sigma^2 + log det (I + G / sigma^2), all in r dimensions.
+
+    What does not depend on alpha (the subsampled observations, the factors' layouts, the
+    noise terms) is prepared once, for the many evaluations of a 1-D search.
     """
-    t_s, y = _subsample(np.asarray(t_s, dtype=np.float64), y)
-    n, rank = len(t_s), cov_factors.shape[2]
-    phases = np.clip(np.multiply.outer(np.asarray(alphas, dtype=np.float64), t_s) / duration_s,
-                     0.0, 1.0)
-    phi = basis(phases)                                                     # [A, n, m]
-    residual = y - phi @ weight_mean.T                                      # [A, n, C]
-    phi_t = np.swapaxes(phi, 1, 2)
-    gram = phi_t @ phi                                                      # [A, m, m]
-    projected = phi_t @ residual                                            # [A, m, C]
-    factors_t = np.swapaxes(cov_factors, 1, 2)                              # [C, r, m]
-    g = factors_t[None] @ (gram[:, None] @ cov_factors[None])               # [A, C, r, r]
-    q = np.einsum("crm,amc->acr", factors_t, projected)                     # [A, C, r]
-    var = noise_var[None, :]
-    eye = np.eye(rank)
-    solved = np.linalg.solve(g + var[..., None, None] * eye, q[..., None])[..., 0]
-    quadratic = (np.einsum("anc,anc->ac", residual, residual)
-                 - np.einsum("acr,acr->ac", q, solved)) / var
-    _, logdet = np.linalg.slogdet(eye + g / var[..., None, None])
-    logdet = logdet + n * np.log(var)
-    return -0.5 * (quadratic + logdet + n * np.log(2 * np.pi)).sum(axis=1)
+
+    def __init__(self, t_s: np.ndarray, y: np.ndarray, weight_mean: np.ndarray,
+                 cov_factors: np.ndarray, duration_s: float, basis: RBFBasis,
+                 noise_var: np.ndarray) -> None:
+        self.t_s, self.y = _subsample(np.asarray(t_s, dtype=np.float64), y)
+        self.duration_s = duration_s
+        self.basis = basis
+        self._mean_t = weight_mean.T                                        # [m, C]
+        self._factors = cov_factors                                         # [C, m, r]
+        self._factors_t = np.swapaxes(cov_factors, 1, 2)                    # [C, r, m]
+        rank = cov_factors.shape[2]
+        self._var = noise_var[None, :]                                      # [1, C]
+        self._var_blocks = self._var[..., None, None]
+        self._eye = np.eye(rank)
+        self._noise = self._var_blocks * self._eye                          # sigma^2 I
+        n = len(self.t_s)
+        self._n_log_var = n * np.log(self._var)
+        self._n_log_two_pi = n * np.log(2 * np.pi)
+
+    def __call__(self, alphas: np.ndarray) -> np.ndarray:
+        """log p(y | alpha) for each alpha [A]."""
+        phases = np.clip(np.multiply.outer(alphas, self.t_s) / self.duration_s, 0.0, 1.0)
+        phi = self.basis(phases)                                            # [A, n, m]
+        residual = self.y - phi @ self._mean_t                              # [A, n, C]
+        phi_t = np.swapaxes(phi, 1, 2)
+        gram = phi_t @ phi                                                  # [A, m, m]
+        projected = phi_t @ residual                                        # [A, m, C]
+        g = self._factors_t[None] @ (gram[:, None] @ self._factors[None])  # [A, C, r, r]
+        q = np.einsum("crm,amc->acr", self._factors_t, projected)           # [A, C, r]
+        solved = np.linalg.solve(g + self._noise, q[..., None])[..., 0]
+        quadratic = (np.einsum("anc,anc->ac", residual, residual)
+                     - np.einsum("acr,acr->ac", q, solved)) / self._var
+        _, logdet = np.linalg.slogdet(self._eye + g / self._var_blocks)
+        logdet = logdet + self._n_log_var
+        return -0.5 * (quadratic + logdet + self._n_log_two_pi).sum(axis=1)
+
+
+def log_marginal_likelihoods(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
+                             weight_mean: np.ndarray, cov_factors: np.ndarray,
+                             duration_s: float, basis: RBFBasis,
+                             noise_var: np.ndarray) -> np.ndarray:
+    """log p(y | alpha) of the observations under the ProMP of S14, for each alpha [A]
+    (see :class:`MarginalLikelihood`)."""
+    likelihood = MarginalLikelihood(t_s, y, weight_mean, cov_factors, duration_s, basis,
+                                    noise_var)
+    return likelihood(np.asarray(alphas, dtype=np.float64))
 
 
 def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
@@ -146,7 +171,8 @@ def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
     :func:`continuous_alpha`.
     """
     grid = _search_grid(candidates, around)
-    t_fit, y_fit = _subsample(np.asarray(t_s, dtype=np.float64), y)
+    likelihood = MarginalLikelihood(t_s, y, weight_mean, cov_factors, duration_s, basis,
+                                    noise_var)
     log_candidates = np.log(np.asarray(candidates, dtype=np.float64))
     centre = float(log_candidates.mean())
     spread = max(float(log_candidates.std()), MIN_LOG_ALPHA_SPREAD)
@@ -154,17 +180,13 @@ def likelihood_alpha(candidates: np.ndarray, t_s: np.ndarray, y: np.ndarray,
     def log_prior(alpha: np.ndarray) -> np.ndarray:
         return -0.5 * ((np.log(alpha) - centre) / spread) ** 2
 
-    scores = log_marginal_likelihoods(grid, t_fit, y_fit, weight_mean, cov_factors,
-                                      duration_s, basis, noise_var) + log_prior(grid)
+    scores = likelihood(grid) + log_prior(grid)
     best = int(np.argmax(scores))
     lower, upper = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
 
     def objective(alpha: float) -> float:
         point = np.array([alpha])
-        return -float(log_marginal_likelihoods(point, t_fit, y_fit, weight_mean, cov_factors,
-                                               duration_s, basis, noise_var)[0]
-                      + log_prior(point)[0])
+        return -float(likelihood(point)[0] + log_prior(point)[0])
 
-    result = minimize_scalar(objective, bounds=(lower, upper), method="bounded",
-                             options={"xatol": 1e-3 * grid[best]})
-    return float(result.x) if -result.fun >= scores[best] else float(grid[best])
+    alpha, value = minimize_bounded(objective, lower, upper, xatol=1e-3 * grid[best])
+    return float(alpha) if -value >= scores[best] else float(grid[best])

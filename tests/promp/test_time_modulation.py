@@ -72,3 +72,30 @@ def test_continuous_alpha_is_more_accurate_than_the_discrete_set(scaled):
             found.append(abs(_estimate(estimator, model, t_s, y) / true_alpha - 1))
     assert np.mean(errors[continuous_alpha]) < np.mean(errors[discrete_alpha])
     assert np.mean(errors[likelihood_alpha]) < np.mean(errors[discrete_alpha])
+
+
+def test_marginal_likelihood_is_the_dense_gaussian_log_density():
+    """The r-dimensional Woodbury/Sylvester evaluation equals log N(y; Phi mu, sigma^2 I +
+    Phi L L^T Phi^T), channel by channel, at every alpha of a batch and one by one."""
+    from scipy.stats import multivariate_normal
+
+    from teleoplog.promp import RBFBasis
+    from teleoplog.promp.time_modulation import MarginalLikelihood
+
+    rng = np.random.default_rng(3)
+    basis, n_channels, rank, duration_s = RBFBasis(8), 3, 2, 2.0
+    mean = rng.normal(size=(n_channels, basis.n_basis))
+    factors = rng.normal(size=(n_channels, basis.n_basis, rank)) * 0.3
+    noise = np.array([1e-2, 4e-2, 2e-3])
+    t_s = np.sort(rng.uniform(0.0, 2.5, 30))
+    y = rng.normal(size=(30, n_channels))
+    alphas = np.array([0.7, 1.0, 1.3])
+    likelihood = MarginalLikelihood(t_s, y, mean, factors, duration_s, basis, noise)
+    batch = likelihood(alphas)
+    for i, alpha in enumerate(alphas):
+        phi = basis(np.clip(alpha * t_s / duration_s, 0.0, 1.0))
+        dense = sum(multivariate_normal(phi @ mean[c], noise[c] * np.eye(30)
+                                        + phi @ factors[c] @ factors[c].T @ phi.T).logpdf(y[:, c])
+                    for c in range(n_channels))
+        assert batch[i] == pytest.approx(dense, rel=1e-10)
+        assert likelihood(alphas[i:i + 1])[0] == pytest.approx(batch[i], rel=1e-12)
