@@ -18,19 +18,24 @@ from bench_replay import timing  # noqa: E402
 
 from teleoplog import predictors  # noqa: E402
 from teleoplog.demo import sample_logs_dir, train_demo_model  # noqa: E402
-from teleoplog.promp import conditioning, recognition  # noqa: E402
+from teleoplog.promp import conditioning, prescient, recognition  # noqa: E402
 from teleoplog.promp.prescient import PrescientPredictor  # noqa: E402
 from teleoplog.replay.api import replay_log  # noqa: E402
 from teleoplog.replay.config import ReplayConfig  # noqa: E402
 
-PARTS = [
-    (PrescientPredictor, "step"), (PrescientPredictor, "_observe"),
-    (PrescientPredictor, "_update_mode"), (PrescientPredictor, "_output"),
-    (PrescientPredictor, "_refit"), (PrescientPredictor, "_predict"),
-    (PrescientPredictor, "_recognise"), (PrescientPredictor, "_diverges"),
-    (conditioning.ChannelwisePosterior, "condition"), (recognition.RunningDistances, "add"),
-    (recognition.TaskBank, "modulated_distances"), (predictors.ObservationFilter, "accept"),
-]
+PARTS = {
+    "step": (PrescientPredictor, "step"), "_observe": (PrescientPredictor, "_observe"),
+    "_update_mode": (PrescientPredictor, "_update_mode"),
+    "_output": (PrescientPredictor, "_output"), "_refit": (PrescientPredictor, "_refit"),
+    "_predict": (PrescientPredictor, "_predict"),
+    "_recognise": (PrescientPredictor, "_recognise"),
+    "_diverges": (PrescientPredictor, "_diverges"),
+    "condition": (conditioning.ChannelwisePosterior, "condition"),
+    "RunningDistances.add": (recognition.RunningDistances, "add"),
+    "modulated_distances": (recognition.ModulatedDistances, "__call__"),
+    "likelihood_alpha": (prescient, "likelihood_alpha"),
+    "filter accept": (predictors.ObservationFilter, "accept"),
+}
 
 
 def main() -> None:
@@ -41,7 +46,7 @@ def main() -> None:
         model = train_demo_model(logs, Path(folder))
         replay_log(files[0], None, model, config)  # warm-up
         seconds: dict[str, float] = {}
-        with timing(seconds, {name: (owner, name) for owner, name in PARTS}):
+        with timing(seconds, PARTS):
             ticks = sum(replay_log(f, None, model, config)[1]["ticks"] for f in files)
     print(f"{len(files)} test motions, {ticks} ticks, no IK; us per tick:")
     for name, value in sorted(seconds.items(), key=lambda item: -item[1]):

@@ -47,7 +47,7 @@ from teleoplog.predictors import (
 from teleoplog.promp.anticipation import anticipation_time, phase_of, phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
-from teleoplog.promp.recognition import RunningDistances, TaskBank
+from teleoplog.promp.recognition import ModulatedDistances, RunningDistances, TaskBank
 from teleoplog.promp.segmentation import speed_between
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_grid import TimeGridTable
@@ -102,6 +102,8 @@ class _Motion:
     """One detected motion, from its onset."""
 
     onset_ns: int
+    modulated_distances: ModulatedDistances
+    """The tasks compared at their best speeds on the observations so far (refits, S29)."""
     stamps: list[int] = field(default_factory=list)
     values: list[np.ndarray] = field(default_factory=list)
     last_moving_ns: int = 0
@@ -215,7 +217,9 @@ class PrescientPredictor:
         if motion is None:
             if not moving:
                 return
-            self._motion = motion = _Motion(onset_ns=stamp, last_moving_ns=stamp)
+            self._motion = motion = _Motion(
+                onset_ns=stamp, last_moving_ns=stamp,
+                modulated_distances=ModulatedDistances(self._bank, self._alpha_grid))
             self._distances.reset()
             self.mode = "recognising"
         if stamp < motion.onset_ns:
@@ -411,7 +415,7 @@ class PrescientPredictor:
         task_index = motion.task_index
         ratio = self.config.task_switch_ratio
         if ratio is not None:
-            distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
+            distances = motion.modulated_distances(t_s, y)
             best = int(np.argmin(distances))
             if best != task_index and distances[best] < ratio * distances[task_index]:
                 task_index = best
@@ -442,7 +446,7 @@ class PrescientPredictor:
             self._start_fallback()       # the last reading did not hold: the motion is new
             return
         t_s, y = motion.arrays()
-        distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
+        distances = motion.modulated_distances(t_s, y)
         better = [k for k in np.argsort(distances).tolist()
                   if distances[k] < distances[motion.task_index]]
         for candidate in [*better, motion.task_index]:

@@ -19,7 +19,7 @@ from teleoplog.promp.time_grid import TimeGridTable
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 MAX_DISTANCE_POINTS = 100
-"""Observations used by :meth:`TaskBank.modulated_distances` (evenly subsampled)."""
+"""Observations compared by :class:`ModulatedDistances` (evenly subsampled)."""
 
 
 class TaskBank:
@@ -29,7 +29,7 @@ class TaskBank:
         self.names = model.task_names
         self.basis: RBFBasis = model.basis
         self.means = np.stack([t.weight_mean for t in model.tasks])        # [K, C, m]
-        self._means_t = np.ascontiguousarray(np.swapaxes(self.means, 1, 2))  # [K, m, C]
+        self.means_t = np.ascontiguousarray(np.swapaxes(self.means, 1, 2))  # [K, m, C]
         self.durations_s = np.array([t.mean_duration_s for t in model.tasks])
         self.inv_scales = 1.0 / model.channel_scales
         self.channel_weights = self.inv_scales / len(self.inv_scales)
@@ -46,7 +46,7 @@ class TaskBank:
 
     def predicted(self, t_s: np.ndarray, alphas: np.ndarray | None = None) -> np.ndarray:
         """Every task's prior mean Phi_t mu_n,k at times since onset t_s [n]: [K, n, C]."""
-        return np.matmul(self.basis(self.phases(t_s, alphas)), self._means_t)
+        return np.matmul(self.basis(self.phases(t_s, alphas)), self.means_t)
 
     def residuals(self, t_s: np.ndarray, y: np.ndarray,
                   alphas: np.ndarray | None = None) -> np.ndarray:
@@ -58,29 +58,64 @@ class TaskBank:
         """The normalised S17 distance of every task [K] (mean over times and channels)."""
         return self.residuals(t_s, y, alphas).mean(axis=(1, 2))
 
-    def modulated_distances(self, t_s: np.ndarray, y: np.ndarray,
-                            alphas: np.ndarray) -> np.ndarray:
-        """Every task's S17 distance with its best time modulation among ``alphas`` [A]
-        (the S18 objective minimised, task by task): [K].
 
-        S17 compares the tasks at their mean durations, which favours a task whose mean
-        is ahead when the operator is fast; once more of the motion has been seen, the
-        comparison at each task's own speed tells the tasks apart better.
-        """
-        t_s, y = np.asarray(t_s, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        if len(t_s) > MAX_DISTANCE_POINTS:
-            keep = np.linspace(0, len(t_s) - 1, MAX_DISTANCE_POINTS).round().astype(np.intp)
-            t_s, y = t_s[keep], y[keep]
-        alphas = np.asarray(alphas, np.float64)
-        best = np.empty(len(self.names))
-        # Task by task: the [A, n, m] temporaries stay in cache (all tasks at once is slower).
-        for k, (mean_t, duration) in enumerate(zip(self._means_t, self.durations_s,
-                                                   strict=True)):
-            phi = self.basis(np.clip(np.multiply.outer(alphas / duration, t_s), 0.0, 1.0))
-            predicted = (phi.reshape(-1, phi.shape[-1]) @ mean_t).reshape(len(alphas),
-                                                                           len(t_s), -1)
-            best[k] = ((np.abs(y - predicted) @ self.channel_weights).mean(axis=1)).min()
-        return best
+class ModulatedDistances:
+    """Every task's S17 distance with its best time modulation among ``alphas`` [A] (the
+    S18 objective minimised, task by task), over the observations of one motion so far.
+
+    S17 compares the tasks at their mean durations, which favours a task whose mean is
+    ahead when the operator is fast; once more of the motion has been seen, the comparison
+    at each task's own speed tells the tasks apart better.
+
+    At most MAX_DISTANCE_POINTS observations (evenly subsampled) are compared. An
+    observation's normalised residual against every task at every alpha depends only on
+    that observation, so it is computed when a subsample first includes it and kept: each
+    call gives the observations so far of the same motion (the earlier ones unchanged, new
+    ones appended), as the predictor's refits do.
+    """
+
+    def __init__(self, bank: TaskBank, alphas: np.ndarray) -> None:
+        self.bank = bank
+        self.alphas = np.asarray(alphas, dtype=np.float64)
+        self._rates = self.alphas[None, :] / bank.durations_s[:, None]      # [K, A] alpha/T_k
+        self._residuals = np.empty((len(bank.names), len(self.alphas), 0))
+        """Mean normalised |y - Phi mu| of each observation, task and alpha [K, A, n]."""
+        self._known = np.zeros(0, dtype=bool)
+
+    def __call__(self, t_s: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The distances [K] given the observations so far, t_s [n] (s since the onset) and
+        y [n, C]."""
+        n = len(t_s)
+        if n > MAX_DISTANCE_POINTS:
+            keep = np.linspace(0, n - 1, MAX_DISTANCE_POINTS).round().astype(np.intp)
+        else:
+            keep = np.arange(n)
+        if n > len(self._known):
+            self._grow(max(n, 2 * len(self._known)))
+        new = keep[~self._known[keep]]
+        if len(new):
+            self._residuals[:, :, new] = self._mean_residuals(
+                np.asarray(t_s, dtype=np.float64)[new], np.asarray(y, dtype=np.float64)[new])
+            self._known[new] = True
+        return self._residuals[:, :, keep].mean(axis=2).min(axis=1)
+
+    def _grow(self, capacity: int) -> None:
+        known = len(self._known)
+        residuals = np.empty(self._residuals.shape[:2] + (capacity,))
+        residuals[:, :, :known] = self._residuals
+        self._residuals = residuals
+        self._known = np.concatenate([self._known, np.zeros(capacity - known, dtype=bool)])
+
+    def _mean_residuals(self, t_s: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Mean normalised |y - Phi mu_k| at phase alpha t / T_k of each task k, alpha
+        and observation (S17 at S18's modulated phases): [K, A, n]."""
+        bank = self.bank
+        n_tasks, n_alphas = self._rates.shape
+        phi = bank.basis(np.clip(np.multiply.outer(self._rates, t_s), 0.0, 1.0))  # [K, A, n, m]
+        predicted = phi.reshape(n_tasks, -1, bank.basis.n_basis) @ bank.means_t  # [K, A n, C]
+        predicted = predicted.reshape(n_tasks, n_alphas, len(t_s), -1)
+        predicted -= y
+        return np.abs(predicted, out=predicted) @ bank.channel_weights
 
 
 class RunningDistances:
