@@ -34,7 +34,10 @@ class ChannelwisePosterior:
     For speed, the rank-1 covariance downdates are deferred: Sigma = Sigma_base - U^T U with
     the rows u_k = s_k / sqrt(d_k) of the pending updates (at most ``pending_capacity``),
     folded into Sigma_base by one batched matrix product when the buffer is full. Sigma phi
-    is then Sigma_base phi - U^T (U phi), which is the same number as with eager updates.
+    is then Sigma_base phi - U^T (U phi) (the same number as with eager updates, to
+    rounding). Sigma_base [C, m, m], the means [C, m] and the pending rows [capacity, C, m]
+    are consecutive rows of one array, so that one matrix-vector product gives
+    Sigma_base phi, mu^T phi and U phi of every channel.
     """
 
     def __init__(self, mean: np.ndarray, cov: np.ndarray, noise_var: np.ndarray,
@@ -43,12 +46,14 @@ class ChannelwisePosterior:
         self.prior_cov = np.array(cov, dtype=np.float64)
         self.noise_var = np.array(noise_var, dtype=np.float64)
         n_channels, n_basis = self.prior_mean.shape
-        self.mean = self.prior_mean.copy()
-        self._base = self.prior_cov.copy()
-        self._flat_base = self._base.reshape(n_channels * n_basis, n_basis)
-        self._pending = np.empty((n_channels, max(int(pending_capacity), 1), n_basis))
-        self._n_pending = 0
-        self.n_conditioned = 0
+        capacity = max(int(pending_capacity), 1)
+        cov_rows = n_channels * n_basis
+        self._rows = np.empty((cov_rows + n_channels * (1 + capacity), n_basis))
+        self._base = self._rows[:cov_rows].reshape(n_channels, n_basis, n_basis)
+        self.mean = self._rows[cov_rows:cov_rows + n_channels]
+        self._pending = self._rows[cov_rows + n_channels:].reshape(capacity, n_channels,
+                                                                   n_basis)
+        self.reset()
 
     @property
     def cov(self) -> np.ndarray:
@@ -66,34 +71,34 @@ class ChannelwisePosterior:
     def _flush(self) -> None:
         n = self._n_pending
         if n:
-            rows = self._pending[:, :n]
-            downdate = np.matmul(np.swapaxes(rows, 1, 2), rows)            # U^T U [C, m, m]
-            downdate += np.swapaxes(downdate, 1, 2)
-            downdate *= 0.5
-            self._base -= downdate
+            rows = np.swapaxes(self._pending[:n], 0, 1)                     # [C, n, m]
+            # A matrix times its own transpose: BLAS syrk, exactly symmetric.
+            self._base -= np.matmul(np.swapaxes(rows, 1, 2), rows)         # U^T U [C, m, m]
             self._n_pending = 0
 
-    def _cov_phi(self, phi: np.ndarray) -> np.ndarray:
-        """Sigma phi [C, m] for every channel."""
-        s = (self._flat_base @ phi).reshape(self.mean.shape)
+    def _products(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Sigma phi [C, m], mu^T phi [C]) for every channel."""
+        n_channels, n_basis = self.mean.shape
         n = self._n_pending
-        if n:
-            rows = self._pending[:, :n]                                     # [C, n, m]
-            s -= np.matmul(np.matmul(rows, phi)[:, None, :], rows)[:, 0, :]
-        return s
+        cov_rows = n_channels * n_basis
+        products = self._rows[:cov_rows + n_channels * (1 + n)] @ phi
+        s = products[:cov_rows].reshape(n_channels, n_basis)              # Sigma_base phi
+        if n:                                                                # - U^T (U phi)
+            u_phi = products[cov_rows + n_channels:].reshape(n, n_channels)
+            s -= np.einsum("kcm,kc->cm", self._pending[:n], u_phi)
+        return s, products[cov_rows:cov_rows + n_channels]
 
     def condition(self, phi: np.ndarray, y: np.ndarray) -> None:
         """Rank-1 Bayes update of every channel on one observation y [C] at phi [m]."""
-        s = self._cov_phi(phi)                                 # S22: Sigma phi
+        s, mean_phi = self._products(phi)                      # S22: Sigma phi
         d = s @ phi                                            # phi^T Sigma phi
         d += self.noise_var
-        innovation = y - self.mean @ phi
+        innovation = y - mean_phi
         innovation /= d
         self.mean += s * innovation[:, None]                   # S20
-        s /= np.sqrt(d)[:, None]
-        self._pending[:, self._n_pending] = s                  # S21: Sigma -= s s^T / d
-        self._n_pending += 1
-        if self._n_pending == self._pending.shape[1]:
+        np.divide(s, np.sqrt(d)[:, None], out=self._pending[self._n_pending])  # S21: u
+        self._n_pending += 1                                   # Sigma -= u u^T = s s^T / d
+        if self._n_pending == len(self._pending):
             self._flush()
         self.n_conditioned += 1
 
@@ -122,7 +127,7 @@ class ChannelwisePosterior:
 
     def std_at(self, phi: np.ndarray) -> np.ndarray:
         """Posterior standard deviation of each channel at phi [m] -> [C]."""
-        variance = self._cov_phi(phi) @ phi
+        variance = self._products(phi)[0] @ phi
         return np.sqrt(np.maximum(variance, 0.0))
 
 
