@@ -59,8 +59,9 @@ def sigmoid_beta(ticks_since_switch: int | np.ndarray, durations: np.ndarray) ->
 class PolicyBlend:
     """One switch from a source to a target signal, advancing one tick at a time.
 
-    The whole S28 schedule beta(i), i = 0 ... max Delta y_n, is computed once at the switch
-    (a blend lasts at most ``max_ticks``); every tick then reads a row of it.
+    The whole S28 schedule beta(i), i = 0 ... max Delta y_n, and its complement 1 - beta(i)
+    are computed once at the switch (a blend lasts at most ``max_ticks``); every tick then
+    reads a row of them.
     """
 
     def __init__(self, source: np.ndarray, target: np.ndarray, cartesian: np.ndarray,
@@ -70,8 +71,12 @@ class PolicyBlend:
         self.ticks = 0
         self._last_tick = int(self.durations.max())
         self._schedule = sigmoid_beta(np.arange(self._last_tick + 1), self.durations)  # S28
+        self._complement = 1.0 - self._schedule
         self._schedule.flags.writeable = False
+        self._complement.flags.writeable = False
         self.beta = self._schedule[0]
+        self.source_weight = self._complement[0]
+        """1 - beta at the current tick (the source's weight, read-only)."""
 
     @property
     def done(self) -> bool:
@@ -80,18 +85,31 @@ class PolicyBlend:
     def advance(self) -> np.ndarray:
         """Move to the next tick and return its beta (read-only)."""
         self.ticks += 1
-        self.beta = self._schedule[min(self.ticks, self._last_tick)]
+        tick = min(self.ticks, self._last_tick)
+        self.beta = self._schedule[tick]
+        self.source_weight = self._complement[tick]
         return self.beta
 
     def mix(self, source: np.ndarray, target: np.ndarray) -> np.ndarray:
         """(1 - beta) source + beta target at the current tick (S27 / S29)."""
-        return (1.0 - self.beta) * source + self.beta * target
+        mixed = self.source_weight * source
+        mixed += self.beta * target
+        return mixed
 
     def future_betas(self, n_ticks: int) -> np.ndarray:
         """beta at the next n ticks [n, C] (for the horizon samples; read-only)."""
+        return self._future(self._schedule, n_ticks)
+
+    def future_mix(self, source: np.ndarray, target: np.ndarray, n_ticks: int) -> np.ndarray:
+        """(1 - beta) source + beta target at each of the next n ticks [n, C] (the horizon
+        samples of S27 / S29); source and target are [C] (held) or [n, C]."""
+        mixed = self._future(self._complement, n_ticks) * source
+        mixed += self._future(self._schedule, n_ticks) * target
+        return mixed
+
+    def _future(self, rows: np.ndarray, n_ticks: int) -> np.ndarray:
         first = self.ticks + 1
         if first + n_ticks <= self._last_tick + 1:
-            return self._schedule[first:first + n_ticks]
-        # Past the end of the blend every beta is the last row's (progress clipped to 1).
-        steps = np.minimum(np.arange(first, first + n_ticks), self._last_tick)
-        return self._schedule[steps]
+            return rows[first:first + n_ticks]
+        # Past the end of the blend every row is the last one (progress clipped to 1).
+        return rows[np.minimum(np.arange(first, first + n_ticks), self._last_tick)]

@@ -20,6 +20,7 @@ to use if the next steps bring nothing).
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
@@ -189,7 +190,9 @@ class ObservationFilter:
         if values.shape != (self.n_channels,):
             raise ConfigError(f"an observation has shape {values.shape}, expected "
                               f"({self.n_channels},) values on the predictor's channels")
-        if not np.isfinite(values).all():
+        # The sum of squares is finite only if every value is (a huge value may overflow
+        # it: then the values are checked one by one).
+        if not math.isfinite(values @ values) and not np.isfinite(values).all():
             self.counters.skipped_non_finite += 1
             return None
         stamp = int(observation.send_ns)

@@ -80,6 +80,8 @@ class _Blend:
     to_prediction: bool
     source_weight: np.ndarray
     """The weight of the prediction in the source (0 for the delayed signal)."""
+    source_rest: np.ndarray
+    """1 - source_weight."""
     started: bool = False
 
 
@@ -478,7 +480,7 @@ class PrescientPredictor:
                             self.config.blend_max_ticks)
         weight = np.zeros(len(self.channels)) if source is None else self._last_beta.copy()
         self._blend = _Blend(blend=blend, source=source, to_prediction=to_prediction,
-                             source_weight=weight)
+                             source_weight=weight, source_rest=1.0 - weight)
 
     def _mix_current(self, delayed: np.ndarray, predicted: np.ndarray | None) -> np.ndarray:
         """The reference the current blend gives (for a blend replaced mid-way)."""
@@ -496,50 +498,49 @@ class PrescientPredictor:
         return motion.posterior.mean_at(phi)
 
     def _output(self, now_ns: int, tau_b_ns: int) -> PredictorOutput:
-        latest = self.filter.latest
-        delayed = latest.values
-        c = len(self.channels)
+        delayed = self.filter.latest.values
         horizon_ticks = self.config.horizon_ticks
-        samples = None
-        predicted = None
+        samples = predicted = None
         if self.mode == "prescient":
             samples = self._predict(now_ns, tau_b_ns)
             predicted = samples[0]
         state = self._blend
-        if state is not None:
-            if state.started:
-                state.blend.advance()
-            state.started = True
         if state is None:
             if predicted is not None:
-                reference, horizon, beta = predicted.copy(), samples[1:], np.ones(c)
+                reference, horizon = predicted.copy(), samples[1:]
+                beta = np.ones(len(self.channels))
             else:
-                reference, horizon, beta = delayed.copy(), None, np.zeros(c)
-        else:
+                reference = delayed.copy()
+                horizon = np.broadcast_to(reference, (horizon_ticks, len(reference))).copy()
+                beta = np.zeros(len(self.channels))
+        else:                                                               # S27 / S29
             blend = state.blend
+            if state.started:
+                blend.advance()
+            state.started = True
             source = delayed if state.source is None else state.source
-            target = predicted if state.to_prediction and predicted is not None else delayed
-            reference = blend.mix(source, target)
-            future = blend.future_betas(horizon_ticks)
-            weight = state.source_weight
             if state.to_prediction and predicted is not None:
-                horizon = (1.0 - future) * source + future * samples[1:]
-                beta = weight + blend.beta * (1.0 - weight)
+                reference = blend.mix(source, predicted)
+                horizon = blend.future_mix(source, samples[1:], horizon_ticks)
+                beta = state.source_weight + blend.beta * state.source_rest
             else:
-                horizon = (1.0 - future) * source + future * delayed
-                beta = weight * (1.0 - blend.beta)
+                reference = blend.mix(source, delayed)
+                horizon = blend.future_mix(source, delayed, horizon_ticks)
+                beta = state.source_weight * blend.source_weight
             if blend.done:
                 self._blend = None
-        if horizon is None:
-            horizon = np.tile(reference, (horizon_ticks, 1))
         self._last_reference = reference
         self._last_beta = beta
-        task = self.task
         motion = self._motion
+        if motion is None:
+            task = alpha = None
+            distances = {}
+        else:
+            task = None if motion.task_index is None else self.model.tasks[motion.task_index].name
+            alpha = motion.alpha
+            distances = self._distances.as_dict()
         return PredictorOutput(
             reference=reference, delayed=delayed.copy(),
             predicted=None if predicted is None else predicted.copy(), horizon=horizon,
-            mode=self.mode, task=None if task is None else task.name,
-            task_distances=self._distances.as_dict() if motion is not None else {},
-            alpha=None if motion is None else motion.alpha, beta=beta,
+            mode=self.mode, task=task, task_distances=distances, alpha=alpha, beta=beta,
             tau_f_ns=self.filter.tau_f_ns, tau_b_ns=tau_b_ns)

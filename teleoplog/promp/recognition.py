@@ -125,28 +125,35 @@ class RunningDistances:
         self.bank = bank
         self.sums = np.zeros(len(bank.names))
         self.count = 0
+        self._as_dict: dict[str, float] | None = None
 
     def reset(self) -> None:
         self.sums[:] = 0.0
         self.count = 0
+        self._as_dict = None
 
     def add_batch(self, t_s: np.ndarray, y: np.ndarray) -> None:
         if len(t_s):
             self.sums += self.bank.residuals(t_s, y).mean(axis=2).sum(axis=1)
             self.count += len(t_s)
+            self._as_dict = None
 
     def add(self, t_ns: int, y: np.ndarray) -> None:
         """One observation y [C] made t_ns after the onset."""
         predicted = self.bank.mean_table.row(t_ns)                          # [K, C]
         self.sums += np.abs(y - predicted) @ self.bank.channel_weights
         self.count += 1
+        self._as_dict = None
 
     @property
     def distances(self) -> np.ndarray:
         return self.sums / max(self.count, 1)
 
     def as_dict(self) -> dict[str, float]:
-        return dict(zip(self.bank.names, self.distances.tolist(), strict=True))
+        """{task: distance} (a new dict; built once per change of the distances)."""
+        if self._as_dict is None:
+            self._as_dict = dict(zip(self.bank.names, self.distances.tolist(), strict=True))
+        return self._as_dict.copy()
 
 
 def recognise(bank: TaskBank, t_s: np.ndarray, y: np.ndarray) -> tuple[int, np.ndarray]:

@@ -11,6 +11,7 @@ so that phase 0 means the same thing in learning and in prediction.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -71,7 +72,7 @@ def speed_between(later: np.ndarray, earlier: np.ndarray, dt_ns: int,
     """The fastest end-effector's speed between two samples (backward difference)."""
     delta = later - earlier
     scale = NS_PER_S / dt_ns
-    return max(float(np.sqrt(np.dot(delta[g], delta[g]))) for g in groups) * scale
+    return max(math.sqrt(np.dot(d, d)) for d in (delta[g] for g in groups)) * scale
 
 
 def backward_speeds(stamps_ns: np.ndarray, values: np.ndarray, groups: Sequence[np.ndarray],

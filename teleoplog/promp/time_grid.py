@@ -36,31 +36,37 @@ class TimeGridTable:
         self._last = int(min(max(last, 0), MAX_GRID_ROWS))
         self._table: np.ndarray | None = None
 
-    def _index(self, t_ns: int) -> int | None:
-        """The row index of t_ns in the table, or None if it is not there."""
-        i, off = divmod(t_ns, self.step_ns)
-        if off or i < 0 or (i > self._last and self._last == MAX_GRID_ROWS):
+    def _rows_from(self, i: int) -> np.ndarray | None:
+        """The table from row i on if t = i x step is in it (built on first use), else None."""
+        if i < 0 or (i > self._last and self._last == MAX_GRID_ROWS):
             return None
-        if self._table is None:
+        table = self._table
+        if table is None:
             times = np.arange(self._last + 1, dtype=np.int64) * self.step_ns
-            self._table = self.evaluate(times)
-            self._table.flags.writeable = False
-        return min(i, self._last)
+            table = self._table = self.evaluate(times)
+            table.flags.writeable = False
+        return table
 
     def row(self, t_ns: int) -> np.ndarray:
         """The row at t_ns since the onset (read-only when looked up)."""
-        index = self._index(int(t_ns))
-        if index is None:
+        t_ns = int(t_ns)
+        i, off = divmod(t_ns, self.step_ns)
+        table = None if off else self._rows_from(i)
+        if table is None:
             return self.evaluate(np.array([t_ns], dtype=np.int64))[0]
-        return self._table[index]
+        return table[min(i, self._last)]
 
     def rows(self, t_ns: int, count: int) -> np.ndarray:
         """The rows at t_ns, t_ns + step, ... (count of them) [count, ...]."""
         t_ns = int(t_ns)
-        start = self._index(t_ns)
-        end = self._index(t_ns + (count - 1) * self.step_ns) if count else start
-        if start is None or end is None:
+        i, off = divmod(t_ns, self.step_ns)
+        table = None if off else self._rows_from(i)
+        if table is not None and count and self._rows_from(i + count - 1) is None:
+            table = None
+        if table is None:
             return self.evaluate(t_ns + np.arange(count, dtype=np.int64) * self.step_ns)
-        if start + count - 1 == end:
-            return self._table[start:start + count]
-        return self._table[np.minimum(np.arange(start, start + count), end)]
+        last = self._last
+        if i + count - 1 <= last:
+            return table[i:i + count]
+        # Past the saturation every row is the last one.
+        return table[np.minimum(np.arange(i, i + count), last)]
