@@ -98,18 +98,20 @@ class PolicyBlend:
 
     def future_betas(self, n_ticks: int) -> np.ndarray:
         """beta at the next n ticks [n, C] (for the horizon samples; read-only)."""
-        return self._future(self._schedule, n_ticks)
+        return self._ahead(self._schedule, n_ticks)[1:]
 
-    def future_mix(self, source: np.ndarray, target: np.ndarray, n_ticks: int) -> np.ndarray:
-        """(1 - beta) source + beta target at each of the next n ticks [n, C] (the horizon
-        samples of S27 / S29); source and target are [C] (held) or [n, C]."""
-        mixed = self._future(self._complement, n_ticks) * source
-        mixed += self._future(self._schedule, n_ticks) * target
+    def mix_ahead(self, source: np.ndarray, target: np.ndarray, n_ticks: int) -> np.ndarray:
+        """(1 - beta) source + beta target at this tick and the next n [1 + n, C] (the
+        reference and horizon samples of S27 / S29); source and target are [C] (held) or
+        [1 + n, C]."""
+        mixed = self._ahead(self._complement, n_ticks) * source
+        mixed += self._ahead(self._schedule, n_ticks) * target
         return mixed
 
-    def _future(self, rows: np.ndarray, n_ticks: int) -> np.ndarray:
-        first = self.ticks + 1
-        if first + n_ticks <= self._last_tick + 1:
-            return rows[first:first + n_ticks]
+    def _ahead(self, rows: np.ndarray, n_ticks: int) -> np.ndarray:
+        """The rows of this tick and the next n [1 + n, C]."""
+        first = self.ticks
+        if first + n_ticks <= self._last_tick:
+            return rows[first:first + n_ticks + 1]
         # Past the end of the blend every row is the last one (progress clipped to 1).
-        return rows[np.minimum(np.arange(first, first + n_ticks), self._last_tick)]
+        return rows[np.minimum(np.arange(first, first + n_ticks + 1), self._last_tick)]

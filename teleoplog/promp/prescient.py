@@ -162,6 +162,7 @@ class PrescientPredictor:
         self._inside_grid = np.geomspace(all_alphas.min() / CONTINUOUS_SPAN,
                                          all_alphas.max() * CONTINUOUS_SPAN, INSIDE_GRID_POINTS)
         self.filter = ObservationFilter(len(self.channels))
+        self._ones = np.ones(len(self.channels))
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -503,16 +504,15 @@ class PrescientPredictor:
         samples = predicted = None
         if self.mode == "prescient":
             samples = self._predict(now_ns, tau_b_ns)
-            predicted = samples[0]
+            predicted = samples[0].copy()
         state = self._blend
         if state is None:
             if predicted is not None:
-                reference, horizon = predicted.copy(), samples[1:]
-                beta = np.ones(len(self.channels))
+                beta = self._ones.copy()
             else:
-                reference = delayed.copy()
-                horizon = np.broadcast_to(reference, (horizon_ticks, len(reference))).copy()
-                beta = np.zeros(len(self.channels))
+                samples = np.empty((1 + horizon_ticks, len(delayed)))
+                samples[:] = delayed
+                beta = np.zeros(len(delayed))
         else:                                                               # S27 / S29
             blend = state.blend
             if state.started:
@@ -520,15 +520,14 @@ class PrescientPredictor:
             state.started = True
             source = delayed if state.source is None else state.source
             if state.to_prediction and predicted is not None:
-                reference = blend.mix(source, predicted)
-                horizon = blend.future_mix(source, samples[1:], horizon_ticks)
+                samples = blend.mix_ahead(source, samples, horizon_ticks)
                 beta = state.source_weight + blend.beta * state.source_rest
             else:
-                reference = blend.mix(source, delayed)
-                horizon = blend.future_mix(source, delayed, horizon_ticks)
+                samples = blend.mix_ahead(source, delayed, horizon_ticks)
                 beta = state.source_weight * blend.source_weight
             if blend.done:
                 self._blend = None
+        reference, horizon = samples[0], samples[1:]
         self._last_reference = reference
         self._last_beta = beta
         motion = self._motion
@@ -540,7 +539,6 @@ class PrescientPredictor:
             alpha = motion.alpha
             distances = self._distances.as_dict()
         return PredictorOutput(
-            reference=reference, delayed=delayed.copy(),
-            predicted=None if predicted is None else predicted.copy(), horizon=horizon,
+            reference=reference, delayed=delayed.copy(), predicted=predicted, horizon=horizon,
             mode=self.mode, task=task, task_distances=distances, alpha=alpha, beta=beta,
             tau_f_ns=self.filter.tau_f_ns, tau_b_ns=tau_b_ns)
