@@ -236,9 +236,9 @@ class PrescientPredictor:
         if self.mode == "prescient":
             reading = self._reading(motion)
             motion.posterior.condition(reading.basis.row(since_onset), values)  # S19-S23
-            if len(self._fallback_index):                                   # S29's trigger
-                mean, limit = reading.bounds.row(since_onset)
-                if (np.abs(values[self._fallback_index] - mean) > limit).any():
+            if self._fallback_index.size:                                   # S29's trigger
+                bounds = reading.bounds.row(since_onset)                    # mean, std + 5 cm
+                if (np.abs(values[self._fallback_index] - bounds[0]) > bounds[1]).any():
                     motion.diverged = True
 
     def _reading(self, motion: _Motion) -> _Reading:
