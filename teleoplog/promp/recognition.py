@@ -78,8 +78,8 @@ class ModulatedDistances:
         self.bank = bank
         self.alphas = np.asarray(alphas, dtype=np.float64)
         self._rates = self.alphas[None, :] / bank.durations_s[:, None]      # [K, A] alpha/T_k
-        self._residuals = np.empty((len(bank.names), len(self.alphas), 0))
-        """Mean normalised |y - Phi mu| of each observation, task and alpha [K, A, n]."""
+        self._residuals = np.empty((0, len(bank.names), len(self.alphas)))
+        """Mean normalised |y - Phi mu| of each observation, task and alpha [n, K, A]."""
         self._known = np.zeros(0, dtype=bool)
 
     def __call__(self, t_s: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -94,28 +94,30 @@ class ModulatedDistances:
             self._grow(max(n, 2 * len(self._known)))
         new = keep[~self._known[keep]]
         if len(new):
-            self._residuals[:, :, new] = self._mean_residuals(
-                np.asarray(t_s, dtype=np.float64)[new], np.asarray(y, dtype=np.float64)[new])
+            self._residuals[new] = self._mean_residuals(np.asarray(t_s, dtype=np.float64)[new],
+                                                        np.asarray(y, dtype=np.float64)[new])
             self._known[new] = True
-        return self._residuals[:, :, keep].mean(axis=2).min(axis=1)
+        return self._residuals[keep].mean(axis=0).min(axis=1)
 
     def _grow(self, capacity: int) -> None:
         known = len(self._known)
-        residuals = np.empty(self._residuals.shape[:2] + (capacity,))
-        residuals[:, :, :known] = self._residuals
+        residuals = np.empty((capacity,) + self._residuals.shape[1:])
+        residuals[:known] = self._residuals
         self._residuals = residuals
         self._known = np.concatenate([self._known, np.zeros(capacity - known, dtype=bool)])
 
     def _mean_residuals(self, t_s: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Mean normalised |y - Phi mu_k| at phase alpha t / T_k of each task k, alpha
-        and observation (S17 at S18's modulated phases): [K, A, n]."""
+        """Mean normalised |y - Phi mu_k| at phase alpha t / T_k of each observation, task k
+        and alpha (S17 at S18's modulated phases): [n, K, A]."""
         bank = self.bank
         n_tasks, n_alphas = self._rates.shape
-        phi = bank.basis(np.clip(np.multiply.outer(self._rates, t_s), 0.0, 1.0))  # [K, A, n, m]
-        predicted = phi.reshape(n_tasks, -1, bank.basis.n_basis) @ bank.means_t  # [K, A n, C]
-        predicted = predicted.reshape(n_tasks, n_alphas, len(t_s), -1)
-        predicted -= y
-        return np.abs(predicted, out=predicted) @ bank.channel_weights
+        phases = np.clip(np.multiply.outer(t_s, self._rates), 0.0, 1.0)        # [n, K, A]
+        phi = bank.basis(phases.transpose(1, 0, 2))                             # [K, n, A, m]
+        predicted = phi.reshape(n_tasks, -1, bank.basis.n_basis) @ bank.means_t  # [K, n A, C]
+        predicted = predicted.reshape(n_tasks, len(t_s), n_alphas, -1)
+        predicted -= y[:, None, :]
+        residuals = np.abs(predicted, out=predicted) @ bank.channel_weights     # [K, n, A]
+        return residuals.transpose(1, 0, 2)
 
 
 class RunningDistances:
