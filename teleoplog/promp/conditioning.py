@@ -85,7 +85,7 @@ class ChannelwisePosterior:
         s = products[:cov_rows].reshape(n_channels, n_basis)              # Sigma_base phi
         if n:                                                                # - U^T (U phi)
             u_phi = products[cov_rows + n_channels:].reshape(n, n_channels)
-            s -= np.einsum("kcm,kc->cm", self._pending[:n], u_phi)
+            s -= np.matmul(u_phi.T[:, None, :], np.swapaxes(self._pending[:n], 0, 1))[:, 0]
         return s, products[cov_rows:cov_rows + n_channels]
 
     def condition(self, phi: np.ndarray, y: np.ndarray) -> None:
