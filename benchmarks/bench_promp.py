@@ -7,7 +7,8 @@ on one core (CPU time of the benchmark's thread, so that other processes on a sh
 machine count less). The peer (``pip install movement_primitives``, if importable) does the same
 tick with ``ProMP.condition_position`` then ``mean_trajectory``; it conditions one joint
 ProMP over all channels, so it is also compared with our joint-covariance posterior.
-Also measured: the whole ``PrescientPredictor.step`` over a replayed motion.
+Also measured: the whole ``PrescientPredictor.step`` over a replayed motion, and its mean per
+tick over no-IK replays of sample test motions (refits included).
 
 Run: ``/work/venv/bin/python benchmarks/bench_promp.py [--quick]``.
 """
@@ -140,6 +141,42 @@ def _predictor_steps(rng: np.random.Generator, m: int) -> tuple[float, float, fl
             float(times.max()))
 
 
+def _sample_replay_step(quick: bool) -> float:
+    """Mean us (CPU time of this thread) of PrescientPredictor.step per tick over no-IK
+    replays of sample Multiple Tasks test motions (every fourth, as profile_predictor.py;
+    the first three with --quick): the predictor's share of a replay's tick (issue #7)."""
+    import tempfile
+    from pathlib import Path
+
+    from teleoplog.demo import sample_logs_dir, train_demo_model
+    from teleoplog.promp.prescient import PrescientPredictor
+    from teleoplog.replay.api import replay_log
+    from teleoplog.replay.config import ReplayConfig
+
+    logs = sample_logs_dir() / "multiple-tasks"
+    files = sorted((logs / "test").rglob("*.mcap"))[::4][: 3 if quick else None]
+    config = ReplayConfig(ik=False)
+    spent = [0.0]
+    step = PrescientPredictor.step
+
+    def timed(self, *args):
+        start = time.thread_time()
+        try:
+            return step(self, *args)
+        finally:
+            spent[0] += time.thread_time() - start
+
+    with tempfile.TemporaryDirectory() as folder:
+        model = train_demo_model(logs, Path(folder))
+        replay_log(files[0], None, model, config)  # warm-up
+        PrescientPredictor.step = timed
+        try:
+            ticks = sum(replay_log(f, None, model, config)[1]["ticks"] for f in files)
+        finally:
+            PrescientPredictor.step = step
+    return spent[0] / ticks * 1e6
+
+
 def run(quick: bool) -> list[dict]:
     """The benchmark's figures: name, value, unit, peer, speedup (peer time / ours)."""
     rng = np.random.default_rng(0)
@@ -164,6 +201,8 @@ def run(quick: bool) -> list[dict]:
     for name, value in (("median", median), ("mean", mean), ("p99", p99), ("max", worst)):
         results.append({"name": f"predictor_step_prescient_{name}_m25", "value": value,
                         "unit": "us/tick", "peer": None, "speedup": None})
+    results.append({"name": "predictor_step_sample_test_motions", "unit": "us/tick",
+                    "value": _sample_replay_step(quick), "peer": None, "speedup": None})
     return results
 
 

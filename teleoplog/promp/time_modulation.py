@@ -131,7 +131,8 @@ class MarginalLikelihood:
         """log p(y | alpha) for each alpha [A]."""
         phases = np.clip(np.multiply.outer(alphas, self.t_s) / self.duration_s, 0.0, 1.0)
         phi = self.basis(phases)                                            # [A, n, m]
-        residual = self.y - phi @ self._mean_t                              # [A, n, C]
+        residual = phi @ self._mean_t
+        residual = np.subtract(self.y, residual, out=residual)              # [A, n, C]
         phi_t = np.swapaxes(phi, 1, 2)
         gram = phi_t @ phi                                                  # [A, m, m]
         projected = phi_t @ residual                                        # [A, m, C]
