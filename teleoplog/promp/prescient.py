@@ -47,7 +47,7 @@ from teleoplog.predictors import (
 from teleoplog.promp.anticipation import anticipation_time, phase_of, phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
-from teleoplog.promp.recognition import RunningDistances, TaskBank
+from teleoplog.promp.recognition import ModulatedDistances, RunningDistances, TaskBank
 from teleoplog.promp.segmentation import speed_between
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_grid import TimeGridTable
@@ -80,6 +80,8 @@ class _Blend:
     to_prediction: bool
     source_weight: np.ndarray
     """The weight of the prediction in the source (0 for the delayed signal)."""
+    source_rest: np.ndarray
+    """1 - source_weight."""
     started: bool = False
 
 
@@ -102,6 +104,8 @@ class _Motion:
     """One detected motion, from its onset."""
 
     onset_ns: int
+    modulated_distances: ModulatedDistances
+    """The tasks compared at their best speeds on the observations so far (refits, S29)."""
     stamps: list[int] = field(default_factory=list)
     values: list[np.ndarray] = field(default_factory=list)
     last_moving_ns: int = 0
@@ -158,6 +162,7 @@ class PrescientPredictor:
         self._inside_grid = np.geomspace(all_alphas.min() / CONTINUOUS_SPAN,
                                          all_alphas.max() * CONTINUOUS_SPAN, INSIDE_GRID_POINTS)
         self.filter = ObservationFilter(len(self.channels))
+        self._ones = np.ones(len(self.channels))
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -215,7 +220,9 @@ class PrescientPredictor:
         if motion is None:
             if not moving:
                 return
-            self._motion = motion = _Motion(onset_ns=stamp, last_moving_ns=stamp)
+            self._motion = motion = _Motion(
+                onset_ns=stamp, last_moving_ns=stamp,
+                modulated_distances=ModulatedDistances(self._bank, self._alpha_grid))
             self._distances.reset()
             self.mode = "recognising"
         if stamp < motion.onset_ns:
@@ -229,9 +236,9 @@ class PrescientPredictor:
         if self.mode == "prescient":
             reading = self._reading(motion)
             motion.posterior.condition(reading.basis.row(since_onset), values)  # S19-S23
-            if len(self._fallback_index):                                   # S29's trigger
-                mean, limit = reading.bounds.row(since_onset)
-                if (np.abs(values[self._fallback_index] - mean) > limit).any():
+            if self._fallback_index.size:                                   # S29's trigger
+                bounds = reading.bounds.row(since_onset)                    # mean, std + 5 cm
+                if (np.abs(values[self._fallback_index] - bounds[0]) > bounds[1]).any():
                     motion.diverged = True
 
     def _reading(self, motion: _Motion) -> _Reading:
@@ -411,7 +418,7 @@ class PrescientPredictor:
         task_index = motion.task_index
         ratio = self.config.task_switch_ratio
         if ratio is not None:
-            distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
+            distances = motion.modulated_distances(t_s, y)
             best = int(np.argmin(distances))
             if best != task_index and distances[best] < ratio * distances[task_index]:
                 task_index = best
@@ -442,7 +449,7 @@ class PrescientPredictor:
             self._start_fallback()       # the last reading did not hold: the motion is new
             return
         t_s, y = motion.arrays()
-        distances = self._bank.modulated_distances(t_s, y, self._alpha_grid)
+        distances = motion.modulated_distances(t_s, y)
         better = [k for k in np.argsort(distances).tolist()
                   if distances[k] < distances[motion.task_index]]
         for candidate in [*better, motion.task_index]:
@@ -474,7 +481,7 @@ class PrescientPredictor:
                             self.config.blend_max_ticks)
         weight = np.zeros(len(self.channels)) if source is None else self._last_beta.copy()
         self._blend = _Blend(blend=blend, source=source, to_prediction=to_prediction,
-                             source_weight=weight)
+                             source_weight=weight, source_rest=1.0 - weight)
 
     def _mix_current(self, delayed: np.ndarray, predicted: np.ndarray | None) -> np.ndarray:
         """The reference the current blend gives (for a blend replaced mid-way)."""
@@ -492,50 +499,46 @@ class PrescientPredictor:
         return motion.posterior.mean_at(phi)
 
     def _output(self, now_ns: int, tau_b_ns: int) -> PredictorOutput:
-        latest = self.filter.latest
-        delayed = latest.values
-        c = len(self.channels)
+        delayed = self.filter.latest.values
         horizon_ticks = self.config.horizon_ticks
-        samples = None
-        predicted = None
+        samples = predicted = None
         if self.mode == "prescient":
             samples = self._predict(now_ns, tau_b_ns)
-            predicted = samples[0]
+            predicted = samples[0].copy()
         state = self._blend
-        if state is not None:
-            if state.started:
-                state.blend.advance()
-            state.started = True
         if state is None:
             if predicted is not None:
-                reference, horizon, beta = predicted.copy(), samples[1:], np.ones(c)
+                beta = self._ones.copy()
             else:
-                reference, horizon, beta = delayed.copy(), None, np.zeros(c)
-        else:
+                samples = np.empty((1 + horizon_ticks, len(delayed)))
+                samples[:] = delayed
+                beta = np.zeros(len(delayed))
+        else:                                                               # S27 / S29
             blend = state.blend
+            if state.started:
+                blend.advance()
+            state.started = True
             source = delayed if state.source is None else state.source
-            target = predicted if state.to_prediction and predicted is not None else delayed
-            reference = blend.mix(source, target)
-            future = blend.future_betas(horizon_ticks)
-            weight = state.source_weight
             if state.to_prediction and predicted is not None:
-                horizon = (1.0 - future) * source + future * samples[1:]
-                beta = weight + blend.beta * (1.0 - weight)
+                samples = blend.mix_ahead(source, samples, horizon_ticks)
+                beta = state.source_weight + blend.beta * state.source_rest
             else:
-                horizon = (1.0 - future) * source + future * delayed
-                beta = weight * (1.0 - blend.beta)
+                samples = blend.mix_ahead(source, delayed, horizon_ticks)
+                beta = state.source_weight * blend.source_weight
             if blend.done:
                 self._blend = None
-        if horizon is None:
-            horizon = np.tile(reference, (horizon_ticks, 1))
+        reference, horizon = samples[0], samples[1:]
         self._last_reference = reference
         self._last_beta = beta
-        task = self.task
         motion = self._motion
+        if motion is None:
+            task = alpha = None
+            distances = {}
+        else:
+            task = None if motion.task_index is None else self.model.tasks[motion.task_index].name
+            alpha = motion.alpha
+            distances = self._distances.as_dict()
         return PredictorOutput(
-            reference=reference, delayed=delayed.copy(),
-            predicted=None if predicted is None else predicted.copy(), horizon=horizon,
-            mode=self.mode, task=None if task is None else task.name,
-            task_distances=self._distances.as_dict() if motion is not None else {},
-            alpha=None if motion is None else motion.alpha, beta=beta,
+            reference=reference, delayed=delayed.copy(), predicted=predicted, horizon=horizon,
+            mode=self.mode, task=task, task_distances=distances, alpha=alpha, beta=beta,
             tau_f_ns=self.filter.tau_f_ns, tau_b_ns=tau_b_ns)
