@@ -1,7 +1,9 @@
 """The predictor interface of the replay loop, the baselines, and the factory.
 
 Every 100 Hz tick the replay loop calls ``step(now_ns, new_observations, tau_b_ns)`` with the
-packets received since the previous tick (already re-ordered by the receiver) and gets a
+packets received since the previous tick (sorted by send stamp by the receiver; with a
+jittery forward delay most of them are older than one received at an earlier tick: the
+paper's N(750 ms, 100 ms) spreads packets sent 10 ms apart over 0.2 s) and gets a
 :class:`PredictorOutput`. Three kinds:
 
 - ``"delayed"``: the latest received observation y(t - tau_f) (no compensation);
