@@ -1,18 +1,18 @@
 """Benchmark of the whole-body IK (S1): time per 100 Hz tick, and pink on the same problem.
 
-One tick = kinematics (joint Jacobians, frames, CoM) + building the QP + proxsuite's
-solve + integration + the result. The peer is pink (PyPI ``pin-pink``) solving the same
-tasks on the same iCub model with proxsuite (through qpsolvers): hands and waist height
-as frame tasks, com_y and com_x (a heavy cost: pink's equality constraints are whole
-tasks), the posture references as one posture task, both soles as hard equality
-constraints, and the velocity and configuration limits. pink has no support polygon
-limit; ours is included in our timing. Times are thread CPU times on one core (the
-process is pinned), medians over the ticks. Run:
-``/work/venv/bin/python benchmarks/bench_control.py`` (``--quick`` for 400 ticks).
+One tick = kinematics (joint Jacobians, frames, CoM) + building the QP + its solve (the
+active-set step, or proxsuite) + integration + the result. The peer is pink (PyPI
+``pin-pink``) solving the same tasks on the same iCub model with proxsuite (through
+qpsolvers): hands and waist height as frame tasks, com_y and com_x (a heavy cost: pink's
+equality constraints are whole tasks), the posture references as one posture task, both
+soles as hard equality constraints, and the velocity and configuration limits. pink has
+no support polygon limit; ours is included in our timing. Ours is also timed with
+proxsuite on every tick (``IKConfig(active_set_step=False)``: the same solver as pink's).
+Times are thread CPU times on one core (the process is pinned), medians over the ticks.
+Run: ``python benchmarks/bench_control.py`` (``--quick`` for 400 ticks).
 
-Measured on the shared 2-core machine: 97-99 us per tick when quiet, 100-105 us with
-another job benchmarking (QP update + solve 57-60 us, kinematics 6.2 us); pink 510-580
-us: about 5x faster. See docs/controller.md (Speed).
+Measured on 15 Dec on the 2-core machine: 73-77 us per tick (before the active-set step:
+100 us), 98 us with proxsuite only, pink 467 us. See docs/controller.md (Speed).
 """
 
 from __future__ import annotations
@@ -53,13 +53,15 @@ def _median_us(samples: list[float]) -> float:
     return statistics.median(samples) * 1e6
 
 
-def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
+def time_ours(robot: RobotModel, reference: np.ndarray,
+              config: IKConfig | None = None) -> dict[str, float]:
     """Per-tick times (us) of WholeBodyIK.step, of its QP solve and of its kinematics.
 
     The ticks are timed in a first pass, the QP solves (through a timing wrapper, which
     would add its own cost to the ticks) in a second one over the same motion.
     """
-    ik = WholeBodyIK(robot, IKConfig())
+    config = config or IKConfig()
+    ik = WholeBodyIK(robot, config)
     for row in reference[:50]:  # warm-up
         ik.step(row)
     step_times = []
@@ -73,7 +75,7 @@ def time_ours(robot: RobotModel, reference: np.ndarray) -> dict[str, float]:
         start = _clock()
         ik._update_kinematics(q)
         kinematics.append(_clock() - start)
-    ik = WholeBodyIK(robot, IKConfig())
+    ik = WholeBodyIK(robot, config)
     qp_times: list[float] = []
     solve = ik._qp.solve
 
@@ -165,6 +167,7 @@ def run(quick: bool) -> list[dict]:
         robot = RobotModel()
         reference = reference_motion(400 if quick else 3000)
         ours = time_ours(robot, reference)
+        proxsuite_only = time_ours(robot, reference, IKConfig(active_set_step=False))
         peer = time_pink(robot, reference[: 200 if quick else 1000])
     finally:
         if affinity:
@@ -176,6 +179,9 @@ def run(quick: bool) -> list[dict]:
          "peer": peer_name if peer is not None else None, "speedup": speedup},
         {"name": "ik_tick_p90", "value": ours["step_p90"], "unit": "us",
          "peer": None, "speedup": None},
+        {"name": "ik_tick_median_proxsuite_only", "value": proxsuite_only["step"],
+         "unit": "us", "peer": peer_name if peer is not None else None,
+         "speedup": None if peer is None else peer / proxsuite_only["step"]},
         {"name": "ik_qp_solve_median", "value": ours["qp"], "unit": "us",
          "peer": None, "speedup": None},
         {"name": "ik_kinematics_median", "value": ours["kinematics"], "unit": "us",
@@ -192,4 +198,4 @@ def run(quick: bool) -> list[dict]:
 if __name__ == "__main__":
     for row in run(quick="--quick" in sys.argv):
         speedup = "" if row["speedup"] is None else f"  (x{row['speedup']:.1f} vs {row['peer']})"
-        print(f"{row['name']:24s} {row['value']:10.1f} {row['unit']}{speedup}")
+        print(f"{row['name']:30s} {row['value']:10.1f} {row['unit']}{speedup}")

@@ -29,6 +29,10 @@ class IKConfig:
 
     Gains are the fractions of the position error corrected in one tick (1 = dead-beat):
     the reference velocity of a task is ``ydot + gain * (y - ydot dt - x) / dt``.
+
+    ``active_set_step``: each solve first tries the previous tick's active set (one KKT
+    solve, kept when it meets the optimality conditions; :mod:`teleoplog.control.qp`);
+    off, proxsuite solves every tick.
     """
 
     hand_weight: float = 1.0
@@ -49,6 +53,7 @@ class IKConfig:
     relaxed_com_x_weight: float = 100.0
     solver_eps_abs: float = 1e-6
     solver_max_iter: int = 100
+    active_set_step: bool = True
     gravity: float = 9.81
 
     def __post_init__(self) -> None:

@@ -12,15 +12,17 @@
 The i terms are the hands, the waist height and com_y; the j terms the posture channels
 and the untracked joints (toward home). Every reference velocity is the feed-forward
 derivative plus a fraction ``gain`` of the position error per tick:
-``xdot = ydot + gain (y - ydot dt - x) / dt``. The QP is solved by proxsuite (dense,
-box constraints, warm-started). When it is infeasible (a com_x target outside the
+``xdot = ydot + gain (y - ydot dt - x) / dt``. The QP is solved by
+:class:`~teleoplog.control.qp.DenseQP`: the previous tick's active set first (one KKT
+solve, kept only if it meets the optimality conditions), else proxsuite (dense, box
+constraints, warm-started). When it is infeasible (a com_x target outside the
 support polygon, or beyond what the velocity bounds allow in one tick), the constraints
-are relaxed in priority order, each level a QP of the same size on its own warm-started
+are relaxed in priority order, each level a QP over the same 38 velocities on its own
 solver: (1) the com_x equality becomes a heavily weighted cost term (the CoM then goes
-as close to its target as the polygon allows); (2) in "zmp" mode, the ZMP rows are
-dropped as well; (3) the static support rows are dropped as well. The relaxed
-constraints are reported; if nothing is feasible the robot holds its configuration
-("failed"). The IK never returns NaN.
+as close to its target as the polygon allows; the soles' 12 equality rows remain); (2)
+in "zmp" mode, the ZMP rows are dropped as well; (3) the static support rows are dropped
+as well. The relaxed constraints are reported; if nothing is feasible the robot holds
+its configuration ("failed"). The IK never returns NaN.
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ from teleoplog.errors import ConfigError
 
 N_EQUALITIES = 13
 """Rows of S1's equality: 6 per sole, 1 for com_x."""
+N_SOLE_EQUALITIES = 12
+"""The soles' rows (first): what remains of the equality once com_x is relaxed."""
 
 RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
     "com": (("com_x",), ("com_x", "support_polygon")),
@@ -229,15 +233,14 @@ class WholeBodyIK:
         self._lower_in = np.full(rows, -np.inf)
         self._upper_in = np.zeros(rows)
         eps, max_iter = self.config.solver_eps_abs, self.config.solver_max_iter
-        self._qp = DenseQP(nv, N_EQUALITIES, rows, eps, max_iter)
+        step = self.config.active_set_step
+        self._qp = DenseQP(nv, N_EQUALITIES, rows, eps, max_iter, step)
         self._relaxation_levels = [
-            (level, DenseQP(nv, N_EQUALITIES, rows, eps, max_iter))
+            (level, DenseQP(nv, N_SOLE_EQUALITIES, rows, eps, max_iter, step))
             for level in RELAXATION_LEVELS[self.config.support_method]
         ]
         self._Hr = np.zeros((nv, nv))
         self._gr = np.zeros(nv)
-        self._Ar = np.zeros((N_EQUALITIES, nv))
-        self._br = np.zeros(N_EQUALITIES)
         self._Cr = np.zeros((rows, nv))
         self._upper_in_r = np.zeros(rows)
         self._com_x_scale = (
@@ -413,7 +416,10 @@ class WholeBodyIK:
         (w = relaxed_com_x_weight); a dropped inequality row gets a zero row and no bound.
         """
         A, b, C = self._A, self._b, self._C
-        Hr, gr, Ar, br, Cr = self._Hr, self._gr, self._Ar, self._br, self._Cr
+        Hr, gr, Cr = self._Hr, self._gr, self._Cr
+        # The soles' rows only (a zero com_x row would make the KKT system of DenseQP's
+        # active-set step singular).
+        Ar, br = A[:N_SOLE_EQUALITIES], b[:N_SOLE_EQUALITIES]
         upper = self._upper_in_r
         # The com_x target, brought into the support polygon's x extent, as a cost row.
         com_x = self._com[0]
@@ -424,10 +430,6 @@ class WholeBodyIK:
         target = (reachable - com_x) / dt * self._com_x_scale
         np.add(H, np.outer(row, row), out=Hr)
         np.subtract(g, row * target, out=gr)
-        Ar[:] = A
-        Ar[12] = 0.0
-        br[:] = b
-        br[12] = 0.0
         m = len(self._support_offsets)
         solution: QPSolution | None = None
         for level, qp in self._relaxation_levels:

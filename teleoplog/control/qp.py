@@ -1,8 +1,24 @@
-"""proxsuite's dense QP, kept alive between ticks: box constraints, warm start, update().
+"""proxsuite's dense QP, kept alive between ticks, with an exact active-set step first.
 
 Solves ``min 1/2 x'Hx + g'x  s.t.  Ax = b,  l <= Cx <= u,  l_box <= x <= u_box``; S1 is
-put in that form by :mod:`teleoplog.control.ik`. The first solve initialises the solver
-(and its preconditioner); later ones call ``update`` and start from the previous result.
+put in that form by :mod:`teleoplog.control.ik`.
+
+From one tick to the next the problem changes a little and its active set (the
+inequality rows and box bounds met with equality) seldom does. So each solve first tries
+the previous solution's active set: the equality-constrained QP with those constraints
+held as equalities is one KKT system,
+
+    [H   G'] [x     ]   [-g]        G = [A; C_active; I_active] (rows of the identity for
+    [G   0 ] [lambda] = [ h],       the active box bounds), h = [b; their bounds],
+
+solved by LU (LAPACK ``dgesv``). Its solution is the QP's optimum when it is feasible
+(every inequality and bound met to ``eps_abs``), the multipliers of the active
+constraints have their sign (>= 0 on an upper bound, <= 0 on a lower bound) and the
+system's residual is below ``eps_abs``: then it is returned (status ``ACTIVE_SET``, 0
+iterations), exact where proxsuite would stop at its tolerance. Otherwise proxsuite
+solves: the first solve initialises it (and its preconditioner), later ones call
+``update`` and start from its previous result; its solution's active set (the nonzero
+dual variables) is the one tried next.
 """
 
 from __future__ import annotations
@@ -11,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from teleoplog.control.proxsuite_backend import proxsuite
 
@@ -21,10 +38,17 @@ _INFEASIBLE = proxsuite.proxqp.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE
 _STATUS_NAMES = {status: status.name for status in proxsuite.proxqp.QPSolverOutput}
 """The name of each proxsuite status (an enum's ``.name`` is slow to look up per tick)."""
 
+ACTIVE_SET = "ACTIVE_SET"
+"""Status of a solution found by the active-set step (proxsuite's are its status names)."""
+
 
 @dataclass(slots=True)
 class QPSolution:
-    """x, whether it is usable (solved, or stopped at max_iter with a tiny residual), status."""
+    """x, whether it is usable (solved, or stopped at max_iter with a tiny residual), status.
+
+    ``status`` is proxsuite's status name, or :data:`ACTIVE_SET` (``iterations`` 0) for a
+    solution of the active-set step.
+    """
 
     x: np.ndarray
     ok: bool
@@ -33,13 +57,34 @@ class QPSolution:
     primal_residual: float
 
 
-class DenseQP:
-    """One proxsuite dense QP of fixed size, reused tick after tick."""
+@dataclass(frozen=True, slots=True)
+class _ActiveSet:
+    """The active constraints of a solution: rows of C and box bounds, upper or lower."""
 
-    def __init__(self, n: int, n_eq: int, n_in: int, eps_abs: float, max_iter: int) -> None:
+    rows: np.ndarray
+    rows_upper: np.ndarray
+    box: np.ndarray
+    box_upper: np.ndarray
+
+
+class DenseQP:
+    """One proxsuite dense QP of fixed size, reused tick after tick.
+
+    ``active_set_step`` (default on) tries the previous solution's active set first (see
+    the module's docstring).
+    """
+
+    def __init__(
+        self, n: int, n_eq: int, n_in: int, eps_abs: float, max_iter: int,
+        active_set_step: bool = True,
+    ) -> None:
         self.n, self.n_eq, self.n_in = n, n_eq, n_in
         self._eps_abs = eps_abs
         self._max_iter = max_iter
+        self._active_set_step_on = active_set_step
+        self._active: _ActiveSet | None = None
+        self._kkt_for: _ActiveSet | None = None  # the active set self._kkt is laid out for
+        self._kkt = self._kkt_rhs = np.zeros(0)
         self._qp = self._new_solver()
         self._initialised = False
 
@@ -61,6 +106,7 @@ class DenseQP:
         """Forget the previous solution (the next solve starts cold, re-preconditioned)."""
         self._qp = self._new_solver()
         self._initialised = False
+        self._active = None
 
     def solve(
         self,
@@ -69,11 +115,17 @@ class DenseQP:
         C: np.ndarray, lower: np.ndarray, upper: np.ndarray,
         lower_box: np.ndarray, upper_box: np.ndarray,
     ) -> QPSolution:
-        """Solve with the given matrices, warm-started from the previous solve.
+        """Solve with the given matrices: the active-set step, else proxsuite warm-started.
 
-        A warm-started solve declared infeasible (proxsuite may say so of a feasible problem
-        from a poor starting point) is retried once from a cold start.
+        A warm-started proxsuite solve declared infeasible (proxsuite may say so of a
+        feasible problem from a poor starting point) is retried once from a cold start.
         """
+        if self._active is not None:
+            solution = self._solve_on_active_set(
+                self._active, H, g, A, b, C, lower, upper, lower_box, upper_box
+            )
+            if solution is not None:
+                return solution
         if self._initialised:
             # By keyword: measured 0.7 us cheaper than positionally (overload resolution).
             self._qp.update(
@@ -103,4 +155,59 @@ class DenseQP:
         ok = math.isfinite(_sum(x)) and (
             status == _SOLVED or (status == _MAX_ITER and residual <= 1e-6)
         )
+        self._active = None
+        if ok and self._active_set_step_on:
+            z = results.z  # > 0 on an active upper bound, < 0 on a lower one
+            rows, box = np.flatnonzero(z[: self.n_in]), np.flatnonzero(z[self.n_in :])
+            self._active = _ActiveSet(rows, z[rows] > 0.0, box, z[self.n_in + box] > 0.0)
         return QPSolution(x, ok, _STATUS_NAMES[status], info.iter, residual)
+
+    def _solve_on_active_set(
+        self, active: _ActiveSet,
+        H: np.ndarray, g: np.ndarray,
+        A: np.ndarray, b: np.ndarray,
+        C: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+        lower_box: np.ndarray, upper_box: np.ndarray,
+    ) -> QPSolution | None:
+        """The optimum if ``active`` is its active set (checked), else None."""
+        n, n_eq = self.n, self.n_eq
+        rows, box = active.rows, active.box
+        held_rows, held_box = n + n_eq + len(rows), n + n_eq + len(rows) + len(box)
+        if active is not self._kkt_for:  # a new layout: zeros, and the box rows' unit entries
+            self._kkt = np.zeros((held_box, held_box))
+            self._kkt[np.arange(held_rows, held_box), box] = 1.0
+            self._kkt_rhs = np.zeros(held_box)
+            self._kkt_for = active
+        K, rhs = self._kkt, self._kkt_rhs
+        K[:n, :n] = H
+        K[n : n + n_eq, :n] = A
+        np.negative(g, out=rhs[:n])
+        rhs[n : n + n_eq] = b
+        if len(rows):
+            K[n + n_eq : held_rows, :n] = C[rows]
+            rhs[n + n_eq : held_rows] = np.where(active.rows_upper, upper[rows], lower[rows])
+        if len(box):
+            rhs[held_rows:] = np.where(active.box_upper, upper_box[box], lower_box[box])
+        K[:n, n:] = K[n:, :n].T
+        _, _, solution, info = lapack.dgesv(K.T, rhs)  # K is symmetric: K.T is its F-order
+        if info != 0:
+            return None
+        x = solution[:n]
+        eps = self._eps_abs
+        # Feasibility: the smallest slack of every bound and row (negative: violated).
+        slack = min((x - lower_box).min(), (upper_box - x).min())
+        if self.n_in:
+            Cx = C @ x
+            slack = min(slack, (upper - Cx).min(), (Cx - lower).min())
+        if not slack >= -eps:
+            return None
+        multipliers = solution[n + n_eq :]
+        if len(rows) and not np.array_equal(multipliers[: len(rows)] >= 0.0, active.rows_upper):
+            return None
+        if len(box) and not np.array_equal(multipliers[len(rows) :] >= 0.0, active.box_upper):
+            return None
+        residual = K @ solution
+        residual -= rhs
+        if not residual @ residual <= eps * eps:  # also False for a NaN
+            return None
+        return QPSolution(x, True, ACTIVE_SET, 0, max(0.0, -slack))
