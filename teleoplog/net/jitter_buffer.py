@@ -172,6 +172,36 @@ class FixedJitterBuffer(JitterBuffer):
     def current_delay_ns(self) -> int:  # noqa: D102
         return self.base_delay_ns + self.length_ns
 
+    def run(self, deliveries: Deliveries) -> Playout:
+        """Offline, vectorised: the same playout as the packet-by-packet
+        :meth:`JitterBuffer.run` (which it falls back to for arrivals out of order or
+        distinct packets sharing a send stamp).
+
+        With a constant playout delay D the deadlines s + D are in send order, so a packet
+        that arrives by its deadline finds no later packet played yet: the first copy of
+        each packet is played at s + D if it arrives by then, and dropped otherwise.
+        """
+        seq, send, arrive = deliveries.index, deliveries.send_ns, deliveries.arrive_ns
+        unique_seq, first = np.unique(seq, return_index=True)   # first copy of each packet
+        first_send, first_arrive = send[first], arrive[first]
+        if np.any(np.diff(arrive) < 0) or np.unique(first_send).size != first.size:
+            return super().run(deliveries)
+        delay = self.current_delay_ns()
+        on_time = first_arrive <= first_send + delay
+        order = np.argsort(first_send[on_time], kind="stable")
+        played_seq = unique_seq[on_time][order].astype(np.int64)
+        played_send = first_send[on_time][order].astype(np.int64)
+        self.reset()
+        self._seen = set(unique_seq.tolist())
+        self._received, self._duplicates = int(seq.size), int(seq.size - first.size)
+        self._played, self._late = int(played_seq.size), int(first.size - played_seq.size)
+        if played_seq.size:
+            self._last_played_send = int(played_send[-1])
+            self._last_play_ns = int(played_send[-1]) + delay
+        return Playout(played_seq, played_send,
+                       first_arrive[on_time][order].astype(np.int64), played_send + delay,
+                       np.sort(unique_seq[~on_time]).astype(np.int64), self.stats())
+
 
 class AdaptiveJitterBuffer(JitterBuffer):
     """A buffer whose length follows a high percentile of the recent delays.

@@ -142,3 +142,23 @@ def test_adaptive_bounds_and_initial_length():
         AdaptiveJitterBuffer(TAU_BD, min_length_ns=5, max_length_ns=1)
     with pytest.raises(ConfigError):
         FixedJitterBuffer(-1, TAU_BD)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("length_ms", [0, 7, 25])
+def test_the_fixed_buffers_vectorised_run_is_the_packet_by_packet_one(seed, length_ms):
+    from teleoplog.net.jitter_buffer import JitterBuffer
+
+    rng = np.random.default_rng(seed)
+    delay = (NormalDelay(TAU_BD, SIGMA) if seed % 2
+             else CorrelatedNormalDelay(TAU_BD, 3 * SIGMA, 0.9))
+    channel = ForwardChannel(delay, duplication=Duplication(0.1 * (seed % 3)))
+    deliveries = channel.transmit(send_times(400), rng)
+    fast = FixedJitterBuffer(length_ms * MS, TAU_BD)
+    slow = FixedJitterBuffer(length_ms * MS, TAU_BD)
+    vectorised, reference = fast.run(deliveries), JitterBuffer.run(slow, deliveries)
+    for name in ("index", "send_ns", "arrive_ns", "play_ns", "dropped"):
+        assert np.array_equal(getattr(vectorised, name), getattr(reference, name)), name
+    assert vectorised.stats == reference.stats
+    assert fast.stats() == slow.stats() and fast._last_play_ns == slow._last_play_ns
+    assert len(vectorised.index) > 0 and (len(vectorised.dropped) > 0 or length_ms == 25)
