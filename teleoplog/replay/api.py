@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -24,15 +25,37 @@ from teleoplog.timebase import NS_PER_S
 
 
 def load_model(model_path: Path | None, predictor: str):
-    """The ProMP model a predictor needs (None for the baselines without a model)."""
+    """The ProMP model a predictor needs (None for the baselines without a model).
+
+    A model file is read once per process and version of the file (a batch worker
+    replays many logs with one model); the cached model's arrays are read-only.
+    """
     if model_path is None:
         if predictor == "promp":
             raise ConfigError("the promp predictor needs --model (train one with "
                               "`teleoplog train`)")
         return None
+    try:
+        status = Path(model_path).stat()
+    except OSError:
+        status = None
+    if status is None:  # let the loader say what is wrong
+        return _read_model(Path(model_path), None)
+    return _read_model(Path(model_path).resolve(),
+                       (status.st_mtime_ns, status.st_size, status.st_ino))
+
+
+@functools.lru_cache(maxsize=4)
+def _read_model(path: Path, version: tuple[int, int, int] | None):
     from teleoplog.promp.model import ProMPModel
 
-    return ProMPModel.load(model_path)
+    model = ProMPModel.load(path)
+    for task in model.tasks:
+        for array in (task.weight_mean, task.weight_cov, task.alphas, task.durations_ns,
+                      task.joint_weight_cov, model.channel_scales):
+            if array is not None:
+                array.flags.writeable = False
+    return model
 
 
 def _rms_or_none(rms: np.ndarray, channels: tuple[str, ...]) -> dict[str, float | None]:

@@ -7,7 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 from teleoplog.channels import HAND_CHANNELS, REFERENCE_CHANNELS
-from teleoplog.errors import ConfigError, LogFormatError
+from teleoplog.errors import ConfigError, LogFormatError, ModelError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import topics as tp
 from teleoplog.replay.api import replay_log
@@ -296,3 +296,20 @@ def test_the_non_delayed_pass_can_be_skipped(tmp_path, compensated, test_log):
     assert without["feedback_rms"] == without["feedback_rms_vs_operator"]
     assert summary["feedback_reference"] == "undelayed"
     assert with_pass.undelayed is not None
+
+
+def test_a_model_file_is_read_once_per_version(tmp_path, sample_model):
+    import shutil
+
+    from teleoplog.replay.api import load_model
+
+    copy = tmp_path / "model.npz"
+    shutil.copy(sample_model, copy)
+    first = load_model(copy, "promp")
+    assert load_model(copy, "promp") is first
+    assert not first.tasks[0].weight_mean.flags.writeable  # shared: read-only
+    shutil.copy(sample_model, tmp_path / "other.npz")
+    (tmp_path / "other.npz").replace(copy)  # a new version of the file (another inode)
+    assert load_model(copy, "promp") is not first
+    with pytest.raises(ModelError, match="not found"):
+        load_model(tmp_path / "missing.npz", "promp")
