@@ -14,15 +14,17 @@ held as equalities is one KKT system,
 solved by LU (LAPACK ``dgesv``). Its solution is the QP's optimum when it is feasible
 (every inequality and bound met to ``eps_abs``), the multipliers of the active
 constraints have their sign (>= 0 on an upper bound, <= 0 on a lower bound) and the
-system's residual is below ``eps_abs``: then it is returned (status ``ACTIVE_SET``, 0
+system's residual is below ``eps_abs`` (and no multiplier is huge, which would mean a
+nearly singular system): then it is returned (status ``ACTIVE_SET``, 0
 iterations), exact where proxsuite would stop at its tolerance. Otherwise proxsuite
 solves: the first solve initialises it (and its preconditioner), later ones call
-``update`` and start from its previous result; its solution's active set (the nonzero
-dual variables) is the one tried next.
+``update`` and start from its previous result; its solution's active set (the dual
+variables that are not zero, :data:`DUAL_ZERO`) is the one tried next.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -40,6 +42,12 @@ _STATUS_NAMES = {status: status.name for status in proxsuite.proxqp.QPSolverOutp
 
 ACTIVE_SET = "ACTIVE_SET"
 """Status of a solution found by the active-set step (proxsuite's are its status names)."""
+DUAL_ZERO = 1e-12
+"""proxsuite's dual variables below this (relative to the largest, at least 1 in scale) are
+zeros: a warm start leaves values such as 1e-70 on bounds no longer active."""
+MAX_MULTIPLIER = 1e6
+"""An active-set solution with a larger multiplier (a nearly dependent active set, whose
+KKT system is nearly singular) is left to proxsuite; S1's are below 30 on the benchmark."""
 
 
 @dataclass(slots=True)
@@ -57,7 +65,7 @@ class QPSolution:
     primal_residual: float
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class _ActiveSet:
     """The active constraints of a solution: rows of C and box bounds, upper or lower."""
 
@@ -65,6 +73,11 @@ class _ActiveSet:
     rows_upper: np.ndarray
     box: np.ndarray
     box_upper: np.ndarray
+
+    @functools.cached_property
+    def upper(self) -> np.ndarray:
+        """Whether each held constraint (rows, then box bounds) is an upper bound."""
+        return np.concatenate((self.rows_upper, self.box_upper))
 
 
 class DenseQP:
@@ -158,7 +171,8 @@ class DenseQP:
         self._active = None
         if ok and self._active_set_step_on:
             z = results.z  # > 0 on an active upper bound, < 0 on a lower one
-            rows, box = np.flatnonzero(z[: self.n_in]), np.flatnonzero(z[self.n_in :])
+            active = np.abs(z) > DUAL_ZERO * max(1.0, float(np.abs(z).max(initial=0.0)))
+            rows, box = np.flatnonzero(active[: self.n_in]), np.flatnonzero(active[self.n_in :])
             self._active = _ActiveSet(rows, z[rows] > 0.0, box, z[self.n_in + box] > 0.0)
         return QPSolution(x, ok, _STATUS_NAMES[status], info.iter, residual)
 
@@ -201,10 +215,10 @@ class DenseQP:
             slack = min(slack, (upper - Cx).min(), (Cx - lower).min())
         if not slack >= -eps:
             return None
-        multipliers = solution[n + n_eq :]
-        if len(rows) and not np.array_equal(multipliers[: len(rows)] >= 0.0, active.rows_upper):
+        if not np.abs(solution[n:]).max(initial=0.0) <= MAX_MULTIPLIER:
             return None
-        if len(box) and not np.array_equal(multipliers[len(rows) :] >= 0.0, active.box_upper):
+        multipliers = solution[n + n_eq :]
+        if not np.where(active.upper, multipliers >= 0.0, multipliers <= 0.0).all():
             return None
         residual = K @ solution
         residual -= rhs
