@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from teleoplog.channels import is_cartesian
+from teleoplog.errors import ConfigError
 
 
 def _stats(values: Sequence[float]) -> dict[str, float]:
@@ -21,8 +22,16 @@ def table_s2(compensated: Sequence[Mapping[str, Any]], delayed: Sequence[Mapping
     """Per channel: mean +- std over motions of the feedback RMS with and without compensation.
 
     ``key`` is the replay summary's figure: ``feedback_rms`` (against the non-delayed
-    trajectory, as in the paper) or ``feedback_rms_vs_operator``.
+    trajectory, as in the paper) or ``feedback_rms_vs_operator``. The summaries'
+    ``feedback_rms`` must all be against the same trajectory (``feedback_reference``: the
+    robot without delay, or the operator's stream when the non-delayed pass was skipped).
     """
+    if key == "feedback_rms":
+        references = {s.get("feedback_reference") for s in (*compensated, *delayed)}
+        if len(references) > 1:
+            raise ConfigError("the summaries' feedback_rms are against different trajectories "
+                              f"({', '.join(sorted(str(r) for r in references))}); replay "
+                              "them all with (or all without) the non-delayed pass")
     table = {}
     for channel in channels:
         with_c = _stats([s[key][channel] for s in compensated])
