@@ -28,25 +28,26 @@ def load_model(model_path: Path | None, predictor: str):
     """The ProMP model a predictor needs (None for the baselines without a model).
 
     A model file is read once per process and version of the file (a batch worker
-    replays many logs with one model); the cached model's arrays are read-only.
+    replays many logs with one model); the cached model's arrays are read-only. A version
+    is the file's inode, size and modification time: ``teleoplog train`` replaces a model
+    by a rename (a new inode), so a retrained model is always read anew.
     """
     if model_path is None:
         if predictor == "promp":
             raise ConfigError("the promp predictor needs --model (train one with "
                               "`teleoplog train`)")
         return None
+    path = Path(model_path)
     try:
-        status = Path(model_path).stat()
-    except OSError:
-        status = None
-    if status is None:  # let the loader say what is wrong
-        return _read_model(Path(model_path), None)
-    return _read_model(Path(model_path).resolve(),
-                       (status.st_mtime_ns, status.st_size, status.st_ino))
+        status = path.stat()
+    except OSError:  # the loader says what is wrong
+        return _read_model(path, None)
+    return _read_model(path, (str(path.resolve()), status.st_mtime_ns, status.st_size,
+                              status.st_ino))
 
 
 @functools.lru_cache(maxsize=4)
-def _read_model(path: Path, version: tuple[int, int, int] | None):
+def _read_model(path: Path, version: tuple[str, int, int, int] | None):
     from teleoplog.promp.model import ProMPModel
 
     model = ProMPModel.load(path)
