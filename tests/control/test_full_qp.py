@@ -131,8 +131,13 @@ def test_the_ik_solves_the_full_qp(robot, displacements, ticks, status):
 
 
 def test_without_the_active_set_step_proxsuite_solves_every_tick_to_the_same_motion(robot):
-    motion = {"com_x": 0.02, "torso_pitch": 0.3, "r_hand_x": 0.15, "l_hand_y": 0.1}
-    with_step = tracked_until(robot, motion, 150)[0]
-    without = tracked_until(robot, motion, 150, active_set_step=False)[0]
-    assert without._qp._active is None  # proxsuite only: no active set is kept
-    assert np.abs(with_step.q - without.q).max() <= 1e-6
+    reference = smooth_motion({"com_x": 0.02, "torso_pitch": 0.3, "r_hand_x": 0.15,
+                               "l_hand_y": 0.1})[:150]
+    runs = {}
+    for step in (True, False):
+        ik = WholeBodyIK(robot, IKConfig(solver_eps_abs=EPS, active_set_step=step))
+        iterations = [ik.step(row).iterations for row in reference]
+        runs[step] = ik.q, np.array(iterations)
+    assert np.all(runs[False][1] > 0)           # proxsuite on every tick
+    assert np.mean(runs[True][1] == 0) > 0.9    # the step on nearly every tick
+    assert np.abs(runs[True][0] - runs[False][0]).max() <= 1e-6
