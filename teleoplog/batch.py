@@ -2,7 +2,10 @@
 
 A job turns an input log into an output file. Jobs whose output is already complete
 (the file exists: outputs are renamed into place only when whole) are skipped unless
-``force``; one failing job is reported and does not stop the others.
+``force``; one failing job is reported and does not stop the others. Jobs of one
+``group`` (say, the replays of one log under several networks or predictors) run one
+after the other in the same worker, so they share its per-process caches (a log's
+non-delayed pass, the IK's settle, the model file).
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ class Job:
     source: Path
     target: Path
     options: dict[str, Any]
+    group: str | None = None
+    """Jobs of one group run in one worker, in their order (None: a group of its own)."""
 
 
 @dataclass(frozen=True)
@@ -50,15 +55,26 @@ def _run_one(function: Callable[[Path, Path, dict[str, Any]], Any], job: Job) ->
                                         f"({Path(where.filename).name}:{where.lineno})")
 
 
-def _run_one_single_threaded(function: Callable[[Path, Path, dict[str, Any]], Any],
-                             job: Job) -> JobResult:
-    """:func:`_run_one` with BLAS on one thread: workers already use every core.
+def _run_group_single_threaded(function: Callable[[Path, Path, dict[str, Any]], Any],
+                               jobs: Sequence[Job]) -> list[JobResult]:
+    """:func:`_run_one` of each job in turn, with BLAS on one thread: workers already use
+    every core.
 
     OpenBLAS threads spin while they wait; two workers with two threads each on two cores
     ran no faster than one worker (benchmarks/bench_replay.py: 1.2x, 1.9x once limited).
     """
     with threadpool_limits(limits=1):
-        return _run_one(function, job)
+        return [_run_one(function, job) for job in jobs]
+
+
+def _groups(jobs: Sequence[Job], todo: Sequence[int]) -> list[list[int]]:
+    """The indices in ``todo`` by group, groups in the order of their first job."""
+    groups: dict[object, list[int]] = {}
+    for index in todo:
+        group = jobs[index].group
+        groups.setdefault(("job", index) if group is None else ("group", group),
+                          []).append(index)
+    return list(groups.values())
 
 
 def check_workers(workers: int) -> int:
@@ -117,21 +133,24 @@ def run_jobs(
         if on_result:
             on_result(result)
 
+    groups = _groups(jobs, todo)
     if scheduler is not None:
-        _run_on_dask(function, jobs, todo, scheduler, record)
-    elif workers == 1 or len(todo) <= 1:
-        for index in todo:
-            record(index, _run_one(function, jobs[index]))
+        _run_on_dask(function, jobs, groups, scheduler, record)
+    elif workers == 1 or len(groups) <= 1:
+        for group in groups:
+            for index in group:
+                record(index, _run_one(function, jobs[index]))
     else:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_run_one_single_threaded, function, jobs[i]): i
-                       for i in todo}
+            futures = {pool.submit(_run_group_single_threaded, function,
+                                   [jobs[i] for i in group]): group for group in groups}
             for future in cf.as_completed(futures):
-                record(futures[future], future.result())
+                for index, result in zip(futures[future], future.result(), strict=True):
+                    record(index, result)
     return [results[i] for i in range(len(jobs))]
 
 
-def _run_on_dask(function, jobs: list[Job], todo: list[int], scheduler: Any,
+def _run_on_dask(function, jobs: list[Job], groups: list[list[int]], scheduler: Any,
                  record: Callable[[int, JobResult], None]) -> None:
     try:
         from dask.distributed import Client, as_completed
@@ -144,10 +163,12 @@ def _run_on_dask(function, jobs: list[Job], todo: list[int], scheduler: Any,
     except (OSError, TimeoutError) as error:
         raise ConfigError(f"cannot reach the Dask scheduler {scheduler}: {error}") from None
     try:
-        futures = {client.submit(_run_one_single_threaded, function, jobs[i], pure=False): i
-                   for i in todo}
+        futures = {client.submit(_run_group_single_threaded, function,
+                                 [jobs[i] for i in group], pure=False): tuple(group)
+                   for group in groups}
         for future in as_completed(futures):
-            record(futures[future], future.result())
+            for index, result in zip(futures[future], future.result(), strict=True):
+                record(index, result)
     finally:
         if own_client:
             client.close()

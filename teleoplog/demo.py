@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +13,7 @@ import numpy as np
 
 from teleoplog.analysis.tables import table_s2
 from teleoplog.atomic import write_text_atomically
-from teleoplog.batch import JobResult, check_workers, plan_jobs, run_jobs
+from teleoplog.batch import Job, JobResult, check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
 from teleoplog.errors import TeleoplogError
 from teleoplog.replay.api import replay_job
@@ -83,15 +83,19 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
         on_stage("training the ProMPs on the sample training set", 0)
     model = train_demo_model(logs, out)
     tests = find_logs([logs / "test"])
-    results: dict[str, list[JobResult]] = {}
+    jobs: dict[str, list[Job]] = {}
     for predictor, folder in (("promp", "compensated"), ("delayed", "delayed")):
         config = ReplayConfig(predictor=predictor, seed=seed, ik=ik).to_dict()
-        jobs = plan_jobs(tests, [logs / "test"], out / folder,
-                         {"model": str(model), "config": config})
-        if on_stage:
-            on_stage(f"replaying {len(jobs)} test motions, predictor {predictor}", len(jobs))
-        results[folder] = run_jobs(replay_job, jobs, workers=workers, force=True,
-                                   on_result=progress)
+        planned = plan_jobs(tests, [logs / "test"], out / folder,
+                            {"model": str(model), "config": config})
+        # A log's two replays in one worker: they share its non-delayed pass.
+        jobs[folder] = [replace(job, group=str(job.source)) for job in planned]
+    if on_stage:
+        on_stage(f"replaying {len(tests)} test motions with and without compensation",
+                 2 * len(tests))
+    done = run_jobs(replay_job, [*jobs["compensated"], *jobs["delayed"]], workers=workers,
+                    force=True, on_result=progress)
+    results = {"compensated": done[:len(tests)], "delayed": done[len(tests):]}
     failed = [r for rs in results.values() for r in rs if r.status == "failed"]
     if failed:
         raise TeleoplogError(f"{len(failed)} replays failed; first: {failed[0].job.source}: "

@@ -73,3 +73,46 @@ def test_dask_local_cluster(tmp_path):
         results = run_jobs(copy_upper, jobs, scheduler=client)
     assert [r.status for r in results] == ["done"] * 3
     assert (tmp_path / "out" / "c.mcap").read_text() == "C"
+
+
+def where_and_when(source: Path, target: Path, options: dict) -> tuple[int, int, int]:
+    """(process, this process's call count, job number): who ran a job, and in what order."""
+    import os
+
+    where_and_when.calls = getattr(where_and_when, "calls", 0) + 1
+    if options.get("fail"):
+        raise TeleoplogError("failing on purpose")
+    return os.getpid(), where_and_when.calls, options["n"]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_the_jobs_of_a_group_run_in_one_worker_in_their_order(tmp_path, workers):
+    groups = ["a", "b", "a", "c", "b", "a", None, None]
+    jobs = [Job(tmp_path / f"{n}.mcap", tmp_path / "out" / f"{n}.mcap",
+                {"n": n, "fail": n == 2}, group) for n, group in enumerate(groups)]
+    results = run_jobs(where_and_when, jobs, workers=workers)
+    assert [r.job.options["n"] for r in results] == list(range(len(jobs)))  # job order
+    assert results[2].status == "failed" and "on purpose" in results[2].message
+    done = {r.job.options["n"]: r.value for r in results if r.status == "done"}
+    for group in ("a", "b"):
+        members = [n for n, g in enumerate(groups) if g == group and n in done]
+        assert len({done[n][0] for n in members}) == 1          # one process
+        calls = [done[n][1] for n in members]
+        assert calls == sorted(calls)                           # in their order
+    if workers == 1:  # sequential: group a's jobs 0, 2 (failing) and 5 back to back
+        assert done[5][1] - done[0][1] == 2 and done[1][1] == done[5][1] + 1
+
+
+def test_dask_runs_a_group_in_one_worker(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    jobs = [Job(tmp_path / f"{n}.mcap", tmp_path / "out" / f"{n}.mcap", {"n": n},
+                "one" if n % 2 else "two") for n in range(6)]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        results = run_jobs(where_and_when, jobs, scheduler=client)
+    assert [r.status for r in results] == ["done"] * 6
+    for parity in (0, 1):
+        members = [r.value for r in results if r.job.options["n"] % 2 == parity]
+        assert len({pid for pid, _, _ in members}) == 1
+        assert [calls for _, calls, _ in members] == sorted(calls for _, calls, _ in members)

@@ -46,7 +46,10 @@ def replay_summary_job(source: Path, target: Path, options: dict[str, Any]) -> d
 def _jobs(motions: Sequence[EvalMotion], model_path: Path, config: ReplayConfig,
           folder: Path, label: str) -> list[Job]:
     options = {"model": str(model_path), "config": config.to_dict()}
-    return [Job(m.source, folder / label / f"{i:04d}_{m.task}_{m.source.stem}.mcap", options)
+    # One group per log: its replays (both predictors, every delay) share one worker and
+    # so its non-delayed pass (teleoplog.replay.undelayed).
+    return [Job(m.source, folder / label / f"{i:04d}_{m.task}_{m.source.stem}.mcap", options,
+                group=str(m.source))
             for i, m in enumerate(motions)]
 
 
