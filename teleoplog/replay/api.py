@@ -51,9 +51,10 @@ def _read_model(path: Path, version: tuple[str, int, int, int] | None):
     from teleoplog.promp.model import ProMPModel
 
     model = ProMPModel.load(path)
+    model.channel_scales.flags.writeable = False
     for task in model.tasks:
         for array in (task.weight_mean, task.weight_cov, task.alphas, task.durations_ns,
-                      task.joint_weight_cov, model.channel_scales):
+                      task.joint_weight_cov):
             if array is not None:
                 array.flags.writeable = False
     return model

@@ -110,17 +110,19 @@ class KinematicRobot:
         self.robot = _robot_model(model_name)
         self.ik = WholeBodyIK(self.robot)
         self._achieved_index: np.ndarray | None = None
+        self._frame_slots: list[tuple[str, int]] | None = None
 
     def _achieved(self, result) -> np.ndarray:
         """The IK result's achieved values on this robot side's channels (a new array)."""
         if self._achieved_index is None:
             self._achieved_index = np.array([result.channels.index(c) for c in self.channels])
-            self._frame_slots = [(name, i) for i, name in enumerate(result.frame_names)
-                                 if name in FRAME_NAMES]
         return result.achieved[self._achieved_index]
 
     def _tick(self, result) -> RobotTick:
         achieved = self._achieved(result)
+        if self._frame_slots is None:
+            self._frame_slots = [(name, i) for i, name in enumerate(result.frame_names)
+                                 if name in FRAME_NAMES]
         placements = result.frame_placements
         return RobotTick(
             achieved=achieved,
