@@ -13,7 +13,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import traceback
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +65,15 @@ def _run_group_single_threaded(function: Callable[[Path, Path, dict[str, Any]], 
     """
     with threadpool_limits(limits=1):
         return [_run_one(function, job) for job in jobs]
+
+
+def grouped_by_source(jobs: Sequence[Job], workers: int) -> list[Job]:
+    """The jobs with one group per source log (its replays then share a worker and its
+    caches), unless there are fewer sources than workers: then grouping would leave
+    workers idle, and the jobs stay as they are."""
+    if len({job.source for job in jobs}) < workers:
+        return list(jobs)
+    return [replace(job, group=str(job.source)) for job in jobs]
 
 
 def _groups(jobs: Sequence[Job], todo: Sequence[int]) -> list[list[int]]:

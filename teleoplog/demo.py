@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +13,14 @@ import numpy as np
 
 from teleoplog.analysis.tables import table_s2
 from teleoplog.atomic import write_text_atomically
-from teleoplog.batch import Job, JobResult, check_workers, plan_jobs, run_jobs
+from teleoplog.batch import (
+    Job,
+    JobResult,
+    check_workers,
+    grouped_by_source,
+    plan_jobs,
+    run_jobs,
+)
 from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
 from teleoplog.errors import TeleoplogError
 from teleoplog.replay.api import replay_job
@@ -86,15 +93,14 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
     jobs: dict[str, list[Job]] = {}
     for predictor, folder in (("promp", "compensated"), ("delayed", "delayed")):
         config = ReplayConfig(predictor=predictor, seed=seed, ik=ik).to_dict()
-        planned = plan_jobs(tests, [logs / "test"], out / folder,
-                            {"model": str(model), "config": config})
-        # A log's two replays in one worker: they share its non-delayed pass.
-        jobs[folder] = [replace(job, group=str(job.source)) for job in planned]
+        jobs[folder] = plan_jobs(tests, [logs / "test"], out / folder,
+                                 {"model": str(model), "config": config})
     if on_stage:
         on_stage(f"replaying {len(tests)} test motions with and without compensation",
                  2 * len(tests))
-    done = run_jobs(replay_job, [*jobs["compensated"], *jobs["delayed"]], workers=workers,
-                    force=True, on_result=progress)
+    # A log's two replays in one worker share its non-delayed pass.
+    everything = grouped_by_source([*jobs["compensated"], *jobs["delayed"]], workers)
+    done = run_jobs(replay_job, everything, workers=workers, force=True, on_result=progress)
     results = {"compensated": done[:len(tests)], "delayed": done[len(tests):]}
     failed = [r for rs in results.values() for r in rs if r.status == "failed"]
     if failed:

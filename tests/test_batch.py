@@ -116,3 +116,15 @@ def test_dask_runs_a_group_in_one_worker(tmp_path):
         members = [r.value for r in results if r.job.options["n"] % 2 == parity]
         assert len({pid for pid, _, _ in members}) == 1
         assert [calls for _, calls, _ in members] == sorted(calls for _, calls, _ in members)
+
+
+def test_jobs_are_grouped_by_source_only_when_every_worker_gets_a_group(tmp_path):
+    from teleoplog.batch import grouped_by_source
+
+    logs = [tmp_path / f"{name}.mcap" for name in ("a", "b", "a", "b", "c")]
+    jobs = [Job(log, tmp_path / "out" / f"{n}.mcap", {}) for n, log in enumerate(logs)]
+    grouped = grouped_by_source(jobs, workers=2)
+    assert [job.group for job in grouped] == [str(log) for log in logs]
+    assert [job.target for job in grouped] == [job.target for job in jobs]
+    assert grouped_by_source(jobs, workers=3)[0].group is not None
+    assert all(job.group is None for job in grouped_by_source(jobs, workers=4))

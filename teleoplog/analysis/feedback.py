@@ -24,7 +24,7 @@ import numpy as np
 from teleoplog.analysis.motions import ALL, EvalMotion
 from teleoplog.analysis.statistics import mean_std
 from teleoplog.analysis.tables import table_s2
-from teleoplog.batch import Job, JobResult, run_jobs
+from teleoplog.batch import Job, JobResult, grouped_by_source, run_jobs
 from teleoplog.channels import HAND_CHANNELS, is_cartesian
 from teleoplog.errors import ConfigError, TeleoplogError
 from teleoplog.replay.api import replay_job, replay_log
@@ -46,10 +46,7 @@ def replay_summary_job(source: Path, target: Path, options: dict[str, Any]) -> d
 def _jobs(motions: Sequence[EvalMotion], model_path: Path, config: ReplayConfig,
           folder: Path, label: str) -> list[Job]:
     options = {"model": str(model_path), "config": config.to_dict()}
-    # One group per log: its replays (both predictors, every delay) share one worker and
-    # so its non-delayed pass (teleoplog.replay.undelayed).
-    return [Job(m.source, folder / label / f"{i:04d}_{m.task}_{m.source.stem}.mcap", options,
-                group=str(m.source))
+    return [Job(m.source, folder / label / f"{i:04d}_{m.task}_{m.source.stem}.mcap", options)
             for i, m in enumerate(motions)]
 
 
@@ -78,7 +75,9 @@ def run_feedback_replays(motions: Sequence[EvalMotion], model_path: Path,
         spans[label] = (len(jobs), len(jobs) + len(batch))
         jobs.extend(batch)
     function = replay_job if out_dir is not None else replay_summary_job
-    results = run_jobs(function, jobs, workers=workers, force=True, on_result=on_result)
+    # A log's replays in one worker share its non-delayed pass (teleoplog.replay.undelayed).
+    results = run_jobs(function, grouped_by_source(jobs, workers), workers=workers,
+                       force=True, on_result=on_result)
     return {label: _values(results[a:b]) for label, (a, b) in spans.items()}
 
 
@@ -199,8 +198,8 @@ def run_sweep(motions: Sequence[EvalMotion], model_path: Path, base: ReplayConfi
             pair.append((len(jobs), len(jobs) + len(batch)))
             jobs.extend(batch)
         spans.append(pair)
-    results = run_jobs(replay_summary_job, jobs, workers=workers, force=True,
-                       on_result=on_result)
+    results = run_jobs(replay_summary_job, grouped_by_source(jobs, workers), workers=workers,
+                       force=True, on_result=on_result)
     rows = []
     for round_trip, ((a, b), (c, d)) in zip(round_trips_s, spans, strict=True):
         rows.append(sweep_row(round_trip, _values(results[a:b]), _values(results[c:d]),
