@@ -10,21 +10,21 @@ from __future__ import annotations
 
 import copy
 import functools
-import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from teleoplog.replay.process_cache import ProcessCache
+
 FRAME_NAMES = ("root_link", "r_hand", "l_hand", "head", "l_sole", "r_sole")
 SETTLED_RAD = 1e-6
 """The settling before a replay stops once no joint moves more than this in a tick."""
 SETTLED_CACHE_SIZE = 64
-_SETTLED: dict[tuple, tuple[np.ndarray, RobotTick]] = {}
+_SETTLED: ProcessCache[tuple[np.ndarray, RobotTick]] = ProcessCache(SETTLED_CACHE_SIZE)
 """Settled configurations by (model, IK configuration, settle length, channels, first
 reference): a replay and its undelayed pass, or the replays of one log under several
 networks, settle identically."""
-_SETTLED_LOCK = threading.Lock()
 
 
 @dataclass
@@ -135,15 +135,7 @@ class KinematicRobot:
     def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
         key = (self.robot.name, repr(self.ik.config), self.SETTLE_TICKS, self.channels,
                np.asarray(initial_reference, np.float64).tobytes())
-        with _SETTLED_LOCK:
-            settled = _SETTLED.get(key)
-        if settled is None:
-            settled = self._settle(initial_reference)
-            with _SETTLED_LOCK:
-                _SETTLED[key] = settled
-                while len(_SETTLED) > SETTLED_CACHE_SIZE:
-                    _SETTLED.pop(next(iter(_SETTLED)))
-        settled_q, tick = settled
+        settled_q, tick = _SETTLED.get_or_compute(key, lambda: self._settle(initial_reference))
         self.ik.reset(settled_q)  # copies it
         return _copied(tick)
 

@@ -17,19 +17,17 @@ with and without compensation; a delay sweep, under every delay).
 from __future__ import annotations
 
 import hashlib
-import threading
-from collections import OrderedDict
 from collections.abc import Callable, Hashable
 
 import numpy as np
 
+from teleoplog.replay.process_cache import ProcessCache
 from teleoplog.replay.stream import OperatorStream
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 CACHE_SIZE = 16
 """Non-delayed trajectories kept per process (a few hundred kB each)."""
-_CACHE: OrderedDict[tuple, tuple[np.ndarray, np.ndarray]] = OrderedDict()
-_CACHE_LOCK = threading.Lock()
+_CACHE: ProcessCache[tuple[np.ndarray, np.ndarray]] = ProcessCache(CACHE_SIZE)
 
 
 def undelayed_trajectory(stream: OperatorStream, robot,
@@ -67,21 +65,11 @@ def cached_undelayed_trajectory(stream: OperatorStream, robot_key: Hashable,
     computed once per process for a stream's content, ``robot_key`` (what identifies the
     robot side: its kind and model) and ``tick_ns``; returns copies."""
     key = (stream_digest(stream), robot_key, int(tick_ns))
-    with _CACHE_LOCK:
-        cached = _CACHE.get(key)
-        if cached is not None:
-            _CACHE.move_to_end(key)
-    if cached is None:
-        cached = undelayed_trajectory(stream, make_robot(), tick_ns)
-        with _CACHE_LOCK:
-            _CACHE[key] = cached
-            while len(_CACHE) > CACHE_SIZE:
-                _CACHE.popitem(last=False)
-    ticks, achieved = cached
+    ticks, achieved = _CACHE.get_or_compute(
+        key, lambda: undelayed_trajectory(stream, make_robot(), tick_ns))
     return ticks.copy(), achieved.copy()
 
 
 def clear_cache() -> None:
     """Forget the cached trajectories (benchmarks time a replay's first pass with this)."""
-    with _CACHE_LOCK:
-        _CACHE.clear()
+    _CACHE.clear()
