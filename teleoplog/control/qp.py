@@ -75,9 +75,10 @@ class _ActiveSet:
     box_upper: np.ndarray
 
     @functools.cached_property
-    def upper(self) -> np.ndarray:
-        """Whether each held constraint (rows, then box bounds) is an upper bound."""
-        return np.concatenate((self.rows_upper, self.box_upper))
+    def sign(self) -> np.ndarray:
+        """+1 where a held constraint (rows, then box bounds) is an upper bound, else -1:
+        the sign its multiplier must have."""
+        return np.where(np.concatenate((self.rows_upper, self.box_upper)), 1.0, -1.0)
 
 
 class DenseQP:
@@ -217,8 +218,8 @@ class DenseQP:
             return None
         if not np.abs(solution[n:]).max(initial=0.0) <= MAX_MULTIPLIER:
             return None
-        multipliers = solution[n + n_eq :]
-        if not np.where(active.upper, multipliers >= 0.0, multipliers <= 0.0).all():
+        # Right signs: >= 0 on an upper bound, <= 0 on a lower one (False for a NaN).
+        if not (solution[n + n_eq :] * active.sign).min(initial=0.0) >= 0.0:
             return None
         residual = K @ solution
         residual -= rhs
