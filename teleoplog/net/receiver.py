@@ -109,9 +109,10 @@ class Receiver:
         seq = np.asarray(seq, dtype=np.int64)
         send_ns = np.asarray(send_ns, dtype=np.int64)
         arrive_ns = np.asarray(arrive_ns, dtype=np.int64)
-        values = np.asarray(values, dtype=np.float64)
-        if values.ndim == 1:
-            values = values[None, :]
+        # A private, read-only copy: poll hands out its rows (views), which neither the
+        # caller reusing its array nor a consumer can then change.
+        values = np.array(values, dtype=np.float64, ndmin=2)
+        values.flags.writeable = False
         if not (seq.shape == send_ns.shape == arrive_ns.shape == values.shape[:1]):
             raise ConfigError("receiver: seq, send_ns, arrive_ns and values disagree in length")
         if values.shape[1] != len(self.names):

@@ -175,3 +175,14 @@ def test_constant_delay_gives_one_packet_a_tick():
     rx.feed(out, np.zeros((100, 2)))
     sizes = [len(rx.poll(t * TICK)) for t in range(8, 100)]
     assert set(sizes) == {1}
+
+
+def test_handed_over_values_are_the_receivers_own_read_only_copy():
+    rx = Receiver(NAMES)
+    values = np.array([[1.0, 2.0], [3.0, 4.0]])
+    rx.push_many(np.array([0, 1]), np.array([0, TICK]), np.array([5 * MS, 15 * MS]), values)
+    values[:] = -1.0  # the sender reuses its buffer
+    handed = rx.poll_list(20 * MS)
+    np.testing.assert_array_equal([o.values for o in handed], [[1.0, 2.0], [3.0, 4.0]])
+    with pytest.raises(ValueError):
+        handed[0].values[0] = 9.0
