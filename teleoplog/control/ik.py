@@ -6,8 +6,10 @@
               J_com,x qdot = xdot_com,x
               max(-vmax, k (q_min - q) / dt) <= qdot_joints <= min(vmax, k (q_max - q) / dt)
               N (c_xy + J_com,xy qdot dt) <= d - margin        (support polygon)
-              [support_method "zmp": also N zmp(qdot) <= d - margin, with the ZMP
-               zmp = c_xy - c_z / g * (J_com,xy qdot - cdot_prev) / dt]
+              [support_method "zmp": N zmp(qdot) <= d - margin, with the ZMP
+               zmp = c_xy - c_z / g * (J_com,xy qdot - cdot_prev) / dt, and the capture
+               point instead of the CoM in the support rows, held ZMP_COM_DEPTH further in:
+               N (c_xy + J_com,xy qdot (dt + alpha)) <= d - margin - ZMP_COM_DEPTH]
 
 The i terms are the hands, the waist height and com_y; the j terms the posture channels
 and the untracked joints (toward home). Every reference velocity is the feed-forward
@@ -20,9 +22,12 @@ support polygon, or beyond what the velocity bounds allow in one tick), the cons
 are relaxed in priority order, each level a QP over the same 38 velocities on its own
 solver: (1) the com_x equality becomes a heavily weighted cost term (the CoM then goes
 as close to its target as the polygon allows; the soles' 12 equality rows remain); (2)
-in "zmp" mode, the ZMP rows are dropped as well; (3) the static support rows are dropped
-as well. The relaxed constraints are reported; if nothing is feasible the robot holds
-its configuration ("failed"). The IK never returns NaN.
+in "zmp" mode, the ZMP rows are dropped as well (the capture point's rows become the
+CoM's static ones); (3) the static support rows are dropped as well. In "zmp" mode the
+relaxed com_x cost aims the capture point at the target (the CoM follows it without
+overshoot) instead of the CoM in one tick. The relaxed constraints are reported; if
+nothing is feasible the robot holds its configuration ("failed"). The IK never returns
+NaN.
 """
 
 from __future__ import annotations
@@ -58,6 +63,30 @@ RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
     "zmp": (("com_x",), ("com_x", "zmp"), ("com_x", "zmp", "support_polygon")),
 }
 """What each successive relaxation drops, per support method."""
+
+ZMP_COM_DEPTH = 0.01
+"""In "zmp" mode, how far (m) inside the ZMP's polygon the CoM's projection is held.
+
+Cart-table: c_ddot = g / c_z (c - zmp). A CoM at rest on the ZMP polygon's edge can only be
+accelerated outward (or held): the ZMP rows allow it at most g / c_z times its depth
+inward, so from depth 0 it never comes back. Held ZMP_COM_DEPTH inside, it can always be
+accelerated back by g ZMP_COM_DEPTH / c_z (0.18 m/s^2 on the iCub at home)."""
+
+
+def capture_lead(com_height: float, gravity: float, dt: float) -> float:
+    """alpha of the discrete capture point ``xi_k = c_k + alpha cdot_(k-1)`` (s).
+
+    With the ZMP rows' finite-difference cart-table model, ``cdot_k = cdot_(k-1) +
+    omega^2 dt (c_k - zmp_k)`` (omega^2 = g / c_z) and ``c_(k+1) = c_k + cdot_k dt``, this
+    alpha (the positive root of ``omega^2 alpha^2 + omega^2 dt alpha - 1 = 0``, about
+    1/omega - dt/2) makes ``xi_(k+1) - zmp_k = lambda (xi_k - zmp_k)``, lambda =
+    1 / (1 - alpha omega^2 dt) > 1: the capture point diverges from the ZMP, the CoM
+    converges to it. So while xi stays in a polygon, a ZMP in that polygon (zmp = xi) keeps
+    it there and the CoM with it: the state stays viable; a CoM moving toward an edge too
+    fast to be stopped with the ZMP inside has its xi beyond it.
+    """
+    return 0.5 * (math.sqrt(dt * dt + 4.0 * com_height / gravity) - dt)
+
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.ReferenceFrame.LOCAL
@@ -221,11 +250,23 @@ class WholeBodyIK:
             raise ConfigError(
                 f"support margin {self.config.support_margin} m is larger than the feet allow"
             )
+        # The CoM's own polygon: the ZMP's shrunk by ZMP_COM_DEPTH in "zmp" mode (a CoM at
+        # rest on the ZMP's edge could not be brought back), the same polygon otherwise.
+        com_polygon = shrunk.shrunk(ZMP_COM_DEPTH) if self._zmp else shrunk
+        if not com_polygon.is_valid():
+            raise ConfigError(
+                f"support margin {self.config.support_margin} m plus the CoM's "
+                f"{ZMP_COM_DEPTH} m inside the ZMP's polygon is larger than the feet allow"
+            )
         self.support_polygon: SupportPolygon = polygon
         self.shrunk_support_polygon: SupportPolygon = shrunk
-        self._support_x_range = (shrunk.vertices[:, 0].min(), shrunk.vertices[:, 0].max())
-        self._support_normals = shrunk.normals.copy()
-        self._support_offsets = shrunk.offsets.copy()
+        self.com_support_polygon: SupportPolygon = com_polygon
+        self._support_x_range = (
+            com_polygon.vertices[:, 0].min(), com_polygon.vertices[:, 0].max()
+        )
+        self._support_normals = com_polygon.normals.copy()
+        self._support_offsets = com_polygon.offsets.copy()
+        self._zmp_offsets = shrunk.offsets.copy()
         rows = len(shrunk.offsets) * (2 if self._zmp else 1)
         nv = self._nv
         self._NJ = np.zeros((len(shrunk.offsets), nv))
@@ -371,12 +412,19 @@ class WholeBodyIK:
         m = len(self._support_offsets)
         NJ = np.matmul(normals, Jcom[:2], out=self._NJ)
         C, upper_in = self._C, self._upper_in
-        np.multiply(NJ, dt, out=C[:m])
-        depth = np.subtract(self._support_offsets, normals @ com[:2], out=upper_in[:m])
-        if self._zmp:
+        np.subtract(self._support_offsets, normals @ com[:2], out=upper_in[:m])
+        # _com_horizon: how far ahead (s) the support rows and the relaxed com_x look.
+        if not self._zmp:
+            np.multiply(NJ, dt, out=C[:m])
+            self._com_horizon = dt
+        else:
+            # Capture point xi = c + alpha cdot instead of c + cdot dt (see capture_lead).
+            horizon = self._com_horizon = dt + capture_lead(com[2], cfg.gravity, dt)
+            np.multiply(NJ, horizon, out=C[:m])
             lever = com[2] / (cfg.gravity * dt)
             np.multiply(NJ, -lever, out=C[m:])
-            upper_in[m:] = depth - lever * (normals @ self._com_velocity[:2])
+            zmp_depth = self._zmp_offsets - normals @ com[:2]
+            upper_in[m:] = zmp_depth - lever * (normals @ self._com_velocity[:2])
         # Box: joint velocity bounds and position limits over the step.
         lower_box, upper_box = self._lower_box, self._upper_box
         self._joint_boxes.fill(q[7:], dt, cfg.limit_gain, self._joint_lower, self._joint_upper)
@@ -427,7 +475,9 @@ class WholeBodyIK:
         dt = self._dt
         reachable = min(max(com_x + b[12] * dt, x_lo), x_hi)
         row = A[12] * self._com_x_scale
-        target = (reachable - com_x) / dt * self._com_x_scale
+        # "com": the CoM there in one tick; "zmp": its capture point (the CoM then follows
+        # without overshoot, the ZMP rows bounding how fast the capture point moves).
+        target = (reachable - com_x) / self._com_horizon * self._com_x_scale
         np.add(H, np.outer(row, row), out=Hr)
         np.subtract(g, row * target, out=gr)
         m = len(self._support_offsets)
@@ -435,7 +485,8 @@ class WholeBodyIK:
         for level, qp in self._relaxation_levels:
             Cr[:] = C
             upper[:] = self._upper_in
-            if "zmp" in level:
+            if "zmp" in level:  # the ZMP rows dropped, the capture point's made static
+                np.multiply(self._NJ, dt, out=Cr[:m])
                 Cr[m:] = 0.0
                 upper[m:] = np.inf
             if "support_polygon" in level:
