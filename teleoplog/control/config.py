@@ -30,6 +30,10 @@ class IKConfig:
     Gains are the fractions of the position error corrected in one tick (1 = dead-beat):
     the reference velocity of a task is ``ydot + gain * (y - ydot dt - x) / dt``.
 
+    ``zmp_com_depth`` ("zmp" only): how far (m) inside the ZMP's polygon the CoM's
+    projection is held, so that the ZMP can always bring it back
+    (:data:`teleoplog.control.ik.ZMP_COM_DEPTH` explains why).
+
     ``active_set_step``: each solve first tries the previous tick's active set (one KKT
     solve, kept when it meets the optimality conditions; :mod:`teleoplog.control.qp`);
     off, proxsuite solves every tick.
@@ -50,6 +54,7 @@ class IKConfig:
     limit_gain: float = 0.5
     support_method: str = "com"
     support_margin: float = 0.02
+    zmp_com_depth: float = 0.01
     relaxed_com_x_weight: float = 100.0
     solver_eps_abs: float = 1e-6
     solver_max_iter: int = 100
@@ -60,7 +65,7 @@ class IKConfig:
         for name in (
             "hand_weight", "waist_height_weight", "neck_weight", "torso_weight",
             "elbow_wrist_weight", "shoulder_yaw_weight", "com_y_weight", "home_posture_weight",
-            "damping", "support_margin",
+            "damping", "support_margin", "zmp_com_depth",
         ):
             value = getattr(self, name)
             if not value >= 0.0:

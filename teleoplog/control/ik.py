@@ -64,8 +64,9 @@ RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
 }
 """What each successive relaxation drops, per support method."""
 
-ZMP_COM_DEPTH = 0.01
-"""In "zmp" mode, how far (m) inside the ZMP's polygon the CoM's projection is held.
+ZMP_COM_DEPTH = IKConfig.zmp_com_depth
+"""The default of ``IKConfig.zmp_com_depth``: in "zmp" mode, how far (m) inside the ZMP's
+polygon the CoM's projection is held.
 
 Cart-table: c_ddot = g / c_z (c - zmp). A CoM at rest on the ZMP polygon's edge can only be
 accelerated outward (or held): the ZMP rows allow it at most g / c_z times its depth
@@ -250,13 +251,14 @@ class WholeBodyIK:
             raise ConfigError(
                 f"support margin {self.config.support_margin} m is larger than the feet allow"
             )
-        # The CoM's own polygon: the ZMP's shrunk by ZMP_COM_DEPTH in "zmp" mode (a CoM at
+        # The CoM's own polygon: the ZMP's shrunk by zmp_com_depth in "zmp" mode (a CoM at
         # rest on the ZMP's edge could not be brought back), the same polygon otherwise.
-        com_polygon = shrunk.shrunk(ZMP_COM_DEPTH) if self._zmp else shrunk
+        depth = self.config.zmp_com_depth
+        com_polygon = shrunk.shrunk(depth) if self._zmp else shrunk
         if not com_polygon.is_valid():
             raise ConfigError(
                 f"support margin {self.config.support_margin} m plus the CoM's "
-                f"{ZMP_COM_DEPTH} m inside the ZMP's polygon is larger than the feet allow"
+                f"{depth} m inside the ZMP's polygon is larger than the feet allow"
             )
         self.support_polygon: SupportPolygon = polygon
         self.shrunk_support_polygon: SupportPolygon = shrunk

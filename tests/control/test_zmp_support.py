@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.control import IKConfig, WholeBodyIK
 from teleoplog.control.ik import ZMP_COM_DEPTH, capture_lead
+from teleoplog.errors import ConfigError
 from teleoplog.home import home_vector
 
 COM_X = REFERENCE_CHANNELS.index("com_x")
@@ -63,13 +64,21 @@ def test_zmp_is_never_relaxed_out_to_the_edge_and_back(robot):
     assert max(ik.com_support_polygon.signed_distance(c) for c in com) <= 1e-4
 
 
-def test_com_polygon_is_inside_the_zmp_polygon_by_the_depth(robot):
-    zmp_ik = WholeBodyIK(robot, IKConfig(support_method="zmp"))
+@pytest.mark.parametrize("depth", [ZMP_COM_DEPTH, 0.025])
+def test_com_polygon_is_inside_the_zmp_polygon_by_the_depth(robot, depth):
+    zmp_ik = WholeBodyIK(robot, IKConfig(support_method="zmp", zmp_com_depth=depth))
     zmp_polygon, com_polygon = zmp_ik.shrunk_support_polygon, zmp_ik.com_support_polygon
     depths = [zmp_polygon.signed_distance(v) for v in com_polygon.vertices]
-    assert np.allclose(depths, -ZMP_COM_DEPTH, atol=1e-12)
+    assert np.allclose(depths, -depth, atol=1e-12)
     static_ik = WholeBodyIK(robot)
     assert static_ik.com_support_polygon is static_ik.shrunk_support_polygon
+
+
+def test_bad_com_depths_are_refused(robot):
+    with pytest.raises(ConfigError, match="zmp_com_depth"):
+        IKConfig(zmp_com_depth=-0.01)
+    with pytest.raises(ConfigError, match="inside the ZMP's polygon"):
+        WholeBodyIK(robot, IKConfig(support_method="zmp", zmp_com_depth=0.5))
 
 
 @settings(max_examples=30, deadline=None)
