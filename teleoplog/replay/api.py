@@ -72,7 +72,8 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
     driven without delay (:mod:`teleoplog.replay.undelayed`; the operator's stream
     without the IK, or when that pass was skipped: ``feedback_reference`` says which);
     ``feedback_rms_vs_operator`` against the operator's own stream; and
-    ``undelayed_rms`` is the robot's own error without delay (zero without the pass).
+    ``undelayed_rms`` is the robot's own error without delay (zero without the pass);
+    ``fell_at_s`` when the simulated robot first fell (None if it never did).
     """
     ideal = result.ideal
     if result.undelayed is None:
@@ -87,6 +88,8 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
     own = tracking_rms(ideal.stamps_ns, ideal.values, undelayed_ns, undelayed)
     modes = result.ticks.modes
     tasks = [t for t in result.ticks.tasks if t]
+    ticks_ns = result.ticks.tick_ns
+    fallen = np.flatnonzero(result.ticks.fallen)  # only a simulated robot falls
     stats = result.receiver_stats
     return {
         "ticks": len(result.ticks.tick_ns),
@@ -104,7 +107,18 @@ def summarize_result(result: ReplayResult) -> dict[str, Any]:
         if len(result.deliveries) else None,
         "feedback_drop_rate": float(result.playout.drop_rate),
         "relaxed_ticks": sum(1 for r in result.ticks.relaxed if r),
+        "fallen_ticks": int(fallen.size),
+        "fell_at_s": float(ticks_ns[fallen[0]] - ticks_ns[0]) / NS_PER_S if fallen.size else None,
     }
+
+
+def fall_warning(source: Path, summary: dict[str, Any]) -> str | None:
+    """A one-line warning when the (simulated) robot fell during a replay, else None."""
+    if summary.get("fell_at_s") is None:
+        return None
+    return (f"{source}: the simulated robot fell {summary['fell_at_s']:.2f} s into the replay "
+            f"and was down on {summary['fallen_ticks']} of {summary['ticks']} ticks: its "
+            "feedback is not a teleoperation's")
 
 
 def replay_log(

@@ -6,7 +6,7 @@ import numpy as np
 
 from teleoplog.log import LogReader
 from teleoplog.log import topics as tp
-from teleoplog.replay.api import replay_log
+from teleoplog.replay.api import fall_warning, replay_log, summarize_result
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.sim.cameras import rendering_unavailable_reason
 
@@ -16,6 +16,8 @@ def test_simulated_robot_stands_and_its_video_reaches_the_operator_late(tmp_path
     result, summary = replay_log(test_log, out, None,
                                  ReplayConfig(predictor="delayed", robot_side="simulated"))
     assert not result.ticks.fallen.any()
+    assert summary["fallen_ticks"] == 0 and summary["fell_at_s"] is None
+    assert fall_warning(test_log, summary) is None
     weight = result.ticks.contact_forces.sum(axis=1)
     assert np.mean(np.abs(weight - np.median(weight)) < 0.2 * np.median(weight)) > 0.99, \
         "the feet carry the robot's weight"
@@ -29,3 +31,15 @@ def test_simulated_robot_stands_and_its_video_reaches_the_operator_late(tmp_path
     shown = [s for _, s, _ in reader.messages([f"{tp.OPERATOR_CAMERA_PREFIX}/head/compressed"])]
     assert len(sent) >= 80 and len(shown) == len(sent)
     assert all(b - a == 750_000_000 for a, b in zip(sent, shown, strict=True))
+
+
+def test_a_fall_is_in_the_summary_and_warned_about(test_log):
+    """The summary says when the robot first fell and for how long (the replay's own
+    record of the simulated robot's status, here set as a fall from tick 120 on)."""
+    result, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed", ik=False))
+    result.ticks.fallen[120:] = True
+    summary = summarize_result(result)
+    assert summary["fell_at_s"] == 1.2
+    assert summary["fallen_ticks"] == len(result.ticks.tick_ns) - 120
+    warning = fall_warning(test_log, summary)
+    assert warning.startswith(f"{test_log}: the simulated robot fell 1.20 s into the replay")

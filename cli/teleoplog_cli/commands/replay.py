@@ -12,7 +12,7 @@ import click
 
 from teleoplog.batch import check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
-from teleoplog.replay.api import load_model, replay_job, replay_log
+from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 
 
@@ -105,6 +105,9 @@ def replay(log: Path, out: Path, as_json: bool, **options) -> None:
             bar.update(done - bar.pos)
 
         _, summary = replay_log(log, out, model, config, progress)
+    fell = fall_warning(log, summary)
+    if fell:
+        click.echo(f"teleoplog: warning: {fell}", err=True)
     if as_json:
         click.echo(json.dumps(summary, indent=2))
         return
@@ -178,6 +181,10 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
         results = run_jobs(replay_job, jobs, workers=workers, scheduler=scheduler,
                            force=force, on_result=on_result)
     counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
+    for result in results:
+        fell = fall_warning(result.job.source, result.value) if result.value else None
+        if fell:
+            click.echo(f"teleoplog: warning: {fell}", err=True)
     for result in failures:
         click.echo(f"failed: {result.job.source}: {result.message}", err=True)
     click.echo(f"{counts['done']} replayed, {counts['skipped']} already complete, "
