@@ -3,7 +3,6 @@ compensation at the paper's delays, and summarise as in Table S2."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from teleoplog import strict_json
 from teleoplog.analysis.tables import table_s2
 from teleoplog.atomic import write_text_atomically
 from teleoplog.batch import (
@@ -113,8 +113,9 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
     vs_operator = table_s2(compensated, delayed, channels, key="feedback_rms_vs_operator")
     truth = [r.job.source.parent.name for r in results["compensated"]]
     recognised = sum(1 for s, task in zip(compensated, truth, strict=True) if s["task"] == task)
-    write_text_atomically(out / "table_s2.json", json.dumps(table, indent=2))
-    write_text_atomically(out / "table_s2_vs_operator.json", json.dumps(vs_operator, indent=2))
+    write_text_atomically(out / "table_s2.json", strict_json.dumps(table, indent=2))
+    write_text_atomically(out / "table_s2_vs_operator.json",
+                          strict_json.dumps(vs_operator, indent=2))
     if on_stage:
         on_stage("writing the Rerun recording of one compensated motion", 0)
     recording = write_demo_recording(results["compensated"], out)

@@ -4,7 +4,10 @@ Structure first: the same topics with the same types, message counts and channel
 (unless ``check_structure=False``). Then values: B is aligned to A's header stamps
 (identical stamps are compared row by row; otherwise B is linearly interpolated onto
 A's stamps over their common span) and each channel's RMS and maximum absolute
-difference is checked against ``atol + rtol * max|A|``.
+difference is checked against ``atol + rtol * max|A|``. NaN (a value that does not exist,
+such as alpha before a task is recognised) at the same row in both logs is the same; a
+row where only one log has NaN is counted per channel (``one_sided``, outside the RMS and
+maximum) and fails the channel whatever the tolerance.
 """
 
 from __future__ import annotations
@@ -89,11 +92,13 @@ class ChannelDiff:
     rms: float
     max: float
     limit: float
+    one_sided: int = 0
+    """Rows where one log has a value and the other NaN (not in rms and max)."""
 
     @property
     def ok(self) -> bool:
-        """Within tolerance."""
-        return bool(self.max <= self.limit)
+        """Within tolerance, and defined (not NaN) at the same rows in both logs."""
+        return bool(self.max <= self.limit) and self.one_sided == 0
 
 
 @dataclass
@@ -111,12 +116,14 @@ class DiffReport:
         return not self.structure and all(c.ok for c in self.channels)
 
     def to_json(self) -> dict:
-        """A JSON-ready form."""
+        """A JSON-ready form (print it with :func:`teleoplog.strict_json.dumps`)."""
         return {
             "a": self.a, "b": self.b, "ok": self.ok, "structure": self.structure,
             "channels": [
-                {"topic": c.topic, "field": c.field, "channel": c.channel, "rms": c.rms,
-                 "max": c.max, "limit": c.limit, "ok": c.ok} for c in self.channels
+                {"topic": c.topic, "field": c.field, "channel": c.channel,
+                 "rms": c.rms, "max": c.max, "limit": c.limit, "one_sided": c.one_sided,
+                 "ok": c.ok}
+                for c in self.channels
             ],
         }
 
@@ -126,8 +133,10 @@ class DiffReport:
         shown = [c for c in self.channels if show_all or not c.ok]
         for c in shown:
             flag = "ok  " if c.ok else "FAIL"
+            one_sided = (f", NaN in only one log at {c.one_sided} rows" if c.one_sided
+                         else "")
             lines.append(f"{flag} {c.topic} {c.field}/{c.channel}: rms {c.rms:.3g} "
-                         f"max {c.max:.3g} (limit {c.limit:.3g})")
+                         f"max {c.max:.3g} (limit {c.limit:.3g}){one_sided}")
         failed = sum(not c.ok for c in self.channels)
         lines.append(f"{len(self.channels)} channels compared, {failed} beyond tolerance, "
                      f"{len(self.structure)} structural differences: "
@@ -210,16 +219,19 @@ def _diff_field(a: LogReader, b: LogReader, topic: str, field_name: str,
         if j >= va.shape[1]:
             break
         x, y = va[:, j], vb[:, j]
-        same = (x == y) | (np.isnan(x) & np.isnan(y))  # equal infinities are the same too
+        nan_x, nan_y = np.isnan(x), np.isnan(y)
+        one_sided = nan_x != nan_y
+        same = (x == y) | (nan_x & nan_y)  # equal infinities are the same too
         with np.errstate(invalid="ignore"):
-            delta = np.where(same, 0.0, np.abs(x - y))
-        delta = np.where(np.isnan(delta), np.inf, delta)
+            delta = np.where(same | one_sided, 0.0, np.abs(x - y))
+        delta = np.where(np.isnan(delta), np.inf, delta)  # opposite infinities
         rms = float(np.sqrt(np.mean(delta**2))) if delta.size else 0.0
         worst = float(delta.max()) if delta.size else 0.0
         finite = np.abs(x[np.isfinite(x)])
         scale = float(finite.max()) if finite.size else 0.0
         limit = tolerances.for_channel(topic, channel).limit(scale)
-        report.channels.append(ChannelDiff(topic, field_name, channel, rms, worst, limit))
+        report.channels.append(ChannelDiff(topic, field_name, channel, rms, worst, limit,
+                                           int(one_sided.sum())))
 
 
 def _diff_labels(a: LogReader, b: LogReader, topic: str, report: DiffReport) -> None:

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -27,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from teleoplog import __version__
+from teleoplog import __version__, strict_json
 from teleoplog.analysis.ahead import (
     METHOD_LABELS,
     AheadConfig,
@@ -512,7 +511,7 @@ def write_report(report: EvalReport, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, text in (("report.json", json.dumps(report.to_json(), indent=1) + "\n"),
+    for name, text in (("report.json", strict_json.dumps(report.to_json(), indent=1) + "\n"),
                        ("report.md", report.format_markdown()),
                        ("report.csv", report.format_csv())):
         path = out_dir / name

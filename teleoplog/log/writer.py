@@ -9,7 +9,6 @@ own inputs (those its ``provenance`` record lists).
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -18,7 +17,7 @@ from typing import IO, Any
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
-from teleoplog import __version__
+from teleoplog import __version__, strict_json
 from teleoplog.errors import ConfigError
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
@@ -36,7 +35,7 @@ def partial_path(path: Path) -> Path:
 def metadata_strings(values: Mapping[str, Any]) -> dict[str, str]:
     """MCAP metadata holds strings: keep str values, JSON-encode the rest (sorted keys)."""
     return {
-        str(k): v if isinstance(v, str) else json.dumps(v, sort_keys=True, default=str)
+        str(k): v if isinstance(v, str) else strict_json.dumps(v, sort_keys=True, default=str)
         for k, v in values.items()
     }
 

@@ -16,10 +16,13 @@ from teleoplog_cli.main import cli
 NAMES = ("a", "b")
 
 
-def _log(path, offset=0.0, count=50, names=NAMES, extra_topic=False):
+def _log(path, offset=0.0, count=50, names=NAMES, extra_topic=False, undefined=()):
+    """A log of two channels on /x; channel a is NaN at the rows ``undefined``."""
     with LogWriter(path) as writer:
         for i in range(count):
             values = np.array([np.sin(i / 10), np.cos(i / 10)]) + offset
+            if i in undefined:
+                values[0] = np.nan
             writer.write_reference("/x", i * 10_000_000, names, values)
             if extra_topic:
                 writer.write_reference("/y", i * 10_000_000, names, values)
@@ -72,3 +75,27 @@ def test_cli_exit_codes(tmp_path):
     not_mcap.write_text("hello")
     result = runner.invoke(cli, ["diff", str(a), str(not_mcap)])
     assert result.exit_code == 2 and "not an MCAP file" in result.output
+
+
+def test_a_value_undefined_in_one_log_only_is_counted_and_json_stays_strict(tmp_path):
+    """NaN on one side is a difference of its own (counted, not an infinite RMS); a NaN
+    at the same row in both logs is the same; --json output is strict JSON."""
+    a = _log(tmp_path / "a.mcap", undefined=range(5))
+    b = _log(tmp_path / "b.mcap", offset=1e-4, undefined=range(3))
+    report = diff_logs(a, b, tolerances=ToleranceRules.parse(["1e-3"]))
+    by_channel = {c.channel: c for c in report.channels}
+    assert by_channel["a"].one_sided == 2 and not by_channel["a"].ok
+    assert 0 < by_channel["a"].max <= 1.0001e-4 and by_channel["b"].ok
+    assert "NaN in only one log at 2 rows" in report.format()
+    assert diff_logs(a, a).ok
+    result = CliRunner().invoke(cli, ["diff", str(a), str(b), "--json"])
+    assert result.exit_code == 1
+    document = json.loads(result.output, parse_constant=lambda name: pytest.fail(name))
+    assert {c["channel"]: c["one_sided"] for c in document["channels"]} == {"a": 2, "b": 0}
+
+
+def test_strict_json_turns_non_finite_floats_into_null():
+    from teleoplog import strict_json
+
+    text = strict_json.dumps({"x": [np.float64("inf"), 1.5, (float("nan"),)], "n": 3})
+    assert json.loads(text) == {"x": [None, 1.5, [None]], "n": 3}

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
 import numpy as np
+
+from teleoplog import strict_json
 
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
                       help="icub-models robot.")
@@ -38,7 +39,7 @@ def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, han
     ranges = {c: float(v) for c, v in zip(reference.channels, np.ptp(reference.values, axis=0),
                                           strict=True)}
     if as_json:
-        click.echo(json.dumps({"out": str(path), "samples": len(reference.stamps_ns),
+        click.echo(strict_json.dumps({"out": str(path), "samples": len(reference.stamps_ns),
                                "ranges": ranges}, indent=2))
         return
     click.echo(f"{path}: {len(reference.stamps_ns)} references; hands move up to "
@@ -67,7 +68,7 @@ def track(reference_log: Path, out: Path, model_name: str, topic: str | None,
     path, summary = track_log(reference_log, out, model_name, IKConfig(support_method=support),
                               topic, settle_ticks)
     if as_json:
-        click.echo(json.dumps(summary, indent=2))
+        click.echo(strict_json.dumps(summary, indent=2))
         return
     click.echo(f"{path}: {summary['ticks']} ticks ({summary['duration_s']:.2f} s); hand RMS "
                f"{summary['hand_rms_m'] * 1000:.1f} mm, CoM x error <= "

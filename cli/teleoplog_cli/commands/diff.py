@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
 
+from teleoplog import strict_json
 from teleoplog.analysis.diff import ToleranceRules, diff_logs, parse_topics
 
 
@@ -30,7 +30,8 @@ def diff(ctx: click.Context, a: Path, b: Path, topics: tuple[str, ...],
     """Compare logs A and B: exit 0 within tolerance, 1 beyond, 2 on bad input."""
     report = diff_logs(a, b, parse_topics(topics), ToleranceRules.parse(tolerances, rtol),
                        check_structure=not ignore_structure)
-    click.echo(json.dumps(report.to_json(), indent=2) if as_json else report.format(show_all))
+    click.echo(strict_json.dumps(report.to_json(), indent=2) if as_json
+               else report.format(show_all))
     ctx.exit(0 if report.ok else 1)
 
 

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import click
 
+from teleoplog import strict_json
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
 
 
@@ -85,7 +85,7 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         for path in write_report(report, out):
             progress.echo(f"wrote {path}")
     if fmt == "json":
-        click.echo(json.dumps(report.to_json(), indent=1))
+        click.echo(strict_json.dumps(report.to_json(), indent=1))
     elif fmt == "markdown":
         click.echo(report.format_markdown(), nl=False)
     elif fmt == "csv":

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
 
+from teleoplog import strict_json
 from teleoplog.analysis.golden import check_goldens, update_goldens
 
 
@@ -23,7 +23,7 @@ def check(ctx: click.Context, manifest: Path, as_json: bool) -> None:
     """Re-run every case of MANIFEST and diff it; exit 0 if all match, 1 if not."""
     reports = check_goldens(manifest)
     if as_json:
-        click.echo(json.dumps([r.to_json() for r in reports], indent=2))
+        click.echo(strict_json.dumps([r.to_json() for r in reports], indent=2))
     else:
         for report in reports:
             status = "ok  " if report.ok else "FAIL"

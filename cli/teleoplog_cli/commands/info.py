@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
 
+from teleoplog import strict_json
 from teleoplog.data.demo_logs import find_logs
 from teleoplog.log.summary import format_summary, summarize
 
@@ -18,7 +18,7 @@ def info(paths: tuple[Path, ...], as_json: bool) -> None:
     """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders)."""
     summaries = [summarize(p) for p in find_logs(paths)]
     if as_json:
-        click.echo(json.dumps(summaries, indent=2))
+        click.echo(strict_json.dumps(summaries, indent=2))
         return
     for summary in summaries:
         click.echo(format_summary(summary))

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import sys
 from pathlib import Path
 
 import click
 
+from teleoplog import strict_json
 from teleoplog.batch import check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
@@ -109,7 +109,7 @@ def replay(log: Path, out: Path, as_json: bool, **options) -> None:
     if fell:
         click.echo(f"teleoplog: warning: {fell}", err=True)
     if as_json:
-        click.echo(json.dumps(summary, indent=2))
+        click.echo(strict_json.dumps(summary, indent=2))
         return
     rms = summary["feedback_rms"]
     hands = [c for c in rms if "hand" in c]

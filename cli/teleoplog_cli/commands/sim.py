@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import warnings
 from pathlib import Path
 
 import click
 
+from teleoplog import strict_json
 from teleoplog.errors import ConfigError
 
 
@@ -54,7 +54,7 @@ def simulate(joint_log: Path, out: Path, topic: str, cameras: bool, camera_rate:
         path, summary = simulate_log(joint_log, out, config, topic,
                                      start_from_first_command=not from_home)
     if as_json:
-        click.echo(json.dumps(summary, indent=2))
+        click.echo(strict_json.dumps(summary, indent=2))
         return
     fell = (f"FELL at {summary['fall_time_ns'] / 1e9:.2f} s" if summary["fell"]
             else "stayed standing")
