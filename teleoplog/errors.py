@@ -3,6 +3,8 @@
 The CLI turns every :class:`TeleoplogError` into one line on stderr and exit code 2.
 """
 
+from collections.abc import Sequence
+
 
 class TeleoplogError(Exception):
     """Base class of every error that is the user's input, not a bug."""
@@ -34,3 +36,9 @@ class ModelError(TeleoplogError):
 
 class InfeasibleError(TeleoplogError):
     """A problem has no solution even after relaxation."""
+
+
+def name_list(names: Sequence[str], shown: int = 6) -> str:
+    """Names for a one-line message: the first ``shown``, then how many more."""
+    more = len(names) - shown
+    return ", ".join(names[:shown]) + (f" and {more} more" if more > 0 else "")

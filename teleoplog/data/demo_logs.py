@@ -15,7 +15,7 @@ from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
 from teleoplog.errors import ConfigError, LogFormatError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import types as t
-from teleoplog.log.topics import OPERATOR_REFERENCE
+from teleoplog.log.topics import OPERATOR_REFERENCE, OPERATOR_SEGMENTS
 from teleoplog.provenance import PROVENANCE, provenance
 
 DEMONSTRATION = "demonstration"
@@ -86,12 +86,15 @@ def load_demonstration(path: Path, topic: str = OPERATOR_REFERENCE,
                        task: str | None = None) -> Demonstration:
     """Read one demonstration log (task from its metadata unless given)."""
     reader = LogReader(path)
+    if topic not in reader.topics() and OPERATOR_SEGMENTS in reader.topics():
+        raise LogFormatError(f"{path} is a human motion log (topic {OPERATOR_SEGMENTS}), "
+                             f"not robot references ({topic}): run `teleoplog retarget` first")
     reader.expect_type(topic, t.REFERENCE_VECTOR)
     columns = reader.columns(topic)
     info = reader.metadata().get(DEMONSTRATION, {})
     label = task or info.get("task")
     if not label:
-        raise LogFormatError(f"{path}: no task in its metadata; give the task name")
+        raise LogFormatError(f"{path}: no task in its metadata; give it with --task")
     if len(columns.stamps_ns) < 2:
         raise LogFormatError(f"{path}: topic {topic} has fewer than 2 samples")
     return Demonstration(columns.stamps_ns, columns.values, columns.names, label,

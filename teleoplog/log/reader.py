@@ -343,7 +343,7 @@ class LogReader:
         data = self._topics.get(topic)
         if data is None:
             known = ", ".join(sorted(self._topics)) or "none"
-            raise TopicNotFoundError(f"{self.path.name} has no topic {topic!r} (topics: {known})")
+            raise TopicNotFoundError(f"{self.path} has no topic {topic!r} (topics: {known})")
         return data
 
     def topic_type(self, topic: str) -> str:
@@ -355,7 +355,7 @@ class LogReader:
         typename = self.topic_type(topic)
         if typename not in typenames:
             expected = " or ".join(typenames)
-            raise SchemaError(f"{self.path.name}: topic {topic!r} holds {typename or 'untyped'} "
+            raise SchemaError(f"{self.path}: topic {topic!r} holds {typename or 'untyped'} "
                               f"messages, expected {expected}")
         return typename
 

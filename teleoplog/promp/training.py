@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from teleoplog.data.demonstration import Demonstration
-from teleoplog.errors import ConfigError
+from teleoplog.errors import ConfigError, name_list
 from teleoplog.promp.basis import DEFAULT_N_BASIS, RBFBasis
 from teleoplog.promp.learning import (
     DEFAULT_COVARIANCE_SHRINKAGE,
@@ -103,7 +103,8 @@ def train_model(demonstrations: Sequence[Demonstration | object],
                 config: TrainConfig | None = None) -> ProMPModel:
     """Learn one :class:`TaskModel` per task from its demonstrations (S15, S16).
 
-    The channels are those of the first demonstration (the others are re-ordered onto them).
+    Every demonstration must have the same channels (in any order: they are re-ordered
+    onto the first one's).
     For each demonstration, the motion is cut from its onset to its end and mapped to the
     phase v in [0, 1]; the weights of every channel are fitted by ridge regression (S15),
     and their mean and covariance form the ProMP (S16). Each task keeps the durations of
@@ -115,6 +116,8 @@ def train_model(demonstrations: Sequence[Demonstration | object],
     demonstrations = [as_demonstration(d) for d in demonstrations]
     basis = RBFBasis(config.n_basis, config.width)
     channels = demonstrations[0].channels
+    for demo in demonstrations[1:]:
+        _check_same_channels(demonstrations[0], demo)
     by_task: dict[str, list[Demonstration]] = {}
     for demo in demonstrations:
         by_task.setdefault(demo.task, []).append(demo)
@@ -151,6 +154,20 @@ def train_model(demonstrations: Sequence[Demonstration | object],
                       training_files=tuple(sorted({d.source for d in demonstrations
                                                    if d.source})),
                       covariance_shrinkage=config.covariance_shrinkage)
+
+
+def _check_same_channels(first: Demonstration, other: Demonstration) -> None:
+    """ConfigError unless ``other`` has the channels of ``first`` (in any order)."""
+    lacking = [c for c in first.channels if c not in other.channels]
+    extra = [c for c in other.channels if c not in first.channels]
+    if not (lacking or extra):
+        return
+    parts = [f"lacks channels: {name_list(lacking)}"] if lacking else []
+    if extra:
+        parts.append(f"has channels {first.source or first.task} lacks: {name_list(extra)}")
+    raise ConfigError(f"demonstration {other.source or other.task} {'; '.join(parts)} "
+                      "(train on logs with the same channels)")
+
 
 
 def channel_scales(values: np.ndarray, channels: Sequence[str]) -> np.ndarray:

@@ -11,7 +11,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from teleoplog.analysis.metrics import rms_by_channel, tracking_rms
-from teleoplog.errors import ConfigError
+from teleoplog.errors import ConfigError, name_list
 from teleoplog.log.topics import OPERATOR_REFERENCE
 from teleoplog.predictors import PredictorConfig, make_predictor
 from teleoplog.provenance import provenance
@@ -144,6 +144,8 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
     model = load_model(model_path, config.predictor)
     stream = read_operator_stream(source, topic)
     channels = tuple(model.channels) if model is not None else stream.channels
+    if config.ik:
+        _check_ik_channels(channels, "the model" if model is not None else str(source))
     predictor_config = PredictorConfig(**config.predictor_options)
     predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
     robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model)
@@ -160,6 +162,17 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
         record = provenance("replay", config.to_dict(), inputs, config.seed)
         write_replay(result, out, record, summary)
     return result, summary
+
+
+def _check_ik_channels(channels: tuple[str, ...], whose: str) -> None:
+    """ConfigError unless ``channels`` hold every reference channel the IK tracks."""
+    from teleoplog.channels import REFERENCE_CHANNELS
+
+    missing = [c for c in REFERENCE_CHANNELS if c not in channels]
+    if missing:
+        raise ConfigError(f"{whose} lacks channels the IK tracks: {name_list(missing)}; "
+                          "replay with --no-ik, or use logs and a model with every reference "
+                          "channel")
 
 
 def replay_job(source: Path, target: Path, options: dict[str, Any]) -> dict[str, Any]:

@@ -7,7 +7,7 @@ import json
 import os
 import subprocess
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -145,6 +145,7 @@ def make_bad_logs(folder: Path) -> dict[str, Path]:
     log("one_sample", stamps[:1], values[:1])
     log("short", stamps[:40], values[:40])  # 0.4 s: shorter than the 1 s recognition window
     log("other_channels", values=values[:, 3:6], names=("a", "b", "c"))  # the right hand's
+    log("no_task", metadata={"note": {"what": "no demonstration record"}})
     return logs
 
 
@@ -186,8 +187,14 @@ def make_models(folder: Path) -> dict[str, Path]:
     np.savez(pickled_header, **{**arrays, "header": np.array([header], dtype=object)})
     not_a_model = folder / "not_a_model.npz"
     not_a_model.write_bytes(b"PK\x03\x04 this is not a zip archive")
+    hands_only = folder / "hands_only.npz"  # a real model of the hands' 6 channels
+    hands = tuple(c for c in demos[0].channels if "hand" in c)
+    train_model([replace(d, values=d.on_channels(hands), channels=hands) for d in demos],
+                TrainConfig(segmentation=SegmentationConfig(speed_threshold=0.02))
+                ).save(hands_only)
     return {"good": good, "newer": newer, "object_array": pickled,
-            "object_header": pickled_header, "not_a_model": not_a_model}
+            "object_header": pickled_header, "not_a_model": not_a_model,
+            "hands_only": hands_only}
 
 
 # -- human (Xsens) and joint logs -----------------------------------------------------------

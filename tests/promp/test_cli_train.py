@@ -36,3 +36,28 @@ def test_train_on_an_empty_folder_is_a_one_line_error(tmp_path):
     result = CliRunner().invoke(cli, ["train", str(tmp_path), "--out", str(tmp_path / "m")])
     assert result.exit_code == 2
     assert "no .mcap log" in result.output
+
+
+def test_train_task_and_topic_options_label_logs_without_a_demonstration_record(tmp_path):
+    """Logs with references on another topic and no metadata train with --task/--topic."""
+    from teleoplog.log import LogReader, LogWriter
+
+    sources = sorted((SAMPLE_TRAIN.parent / "train").rglob("*.mcap"))[:4]
+    copies = []
+    for i, source in enumerate(sources):
+        columns = LogReader(source).columns("/operator/reference")
+        copies.append(tmp_path / f"{i}.mcap")
+        with LogWriter(copies[-1]) as writer:
+            for stamp, row in zip(columns.stamps_ns.tolist(), columns.values, strict=True):
+                writer.write_reference("/teleop/targets", stamp, columns.names, row)
+    out = tmp_path / "model.npz"
+    runner = CliRunner()
+    missing = runner.invoke(cli, ["train", *map(str, copies), "--out", str(out)])
+    assert missing.exit_code == 2 and "has no topic '/operator/reference'" in missing.output
+    unlabelled = runner.invoke(cli, ["train", *map(str, copies), "--out", str(out),
+                                     "--topic", "/teleop/targets"])
+    assert unlabelled.exit_code == 2 and "give it with --task" in unlabelled.output
+    result = runner.invoke(cli, ["train", *map(str, copies), "--out", str(out),
+                                 "--topic", "/teleop/targets", "--task", "reach"])
+    assert result.exit_code == 0, result.output
+    assert [task.name for task in ProMPModel.load(out).tasks] == ["reach"]

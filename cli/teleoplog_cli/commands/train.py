@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from teleoplog.data.demo_logs import load_demonstrations
+from teleoplog.log.topics import OPERATOR_REFERENCE
 
 
 @click.command("train")
@@ -22,8 +23,14 @@ from teleoplog.data.demo_logs import load_demonstrations
               help="Also learn the full cross-channel weight covariance.")
 @click.option("--onset-speed", default=None, type=float,
               help="End-effector speed (m/s) that marks a motion's onset [default: 0.02].")
+@click.option("--task", default=None,
+              help="The task of every log (instead of their metadata's, e.g. for logs "
+                   "without a demonstration record).")
+@click.option("--topic", default=OPERATOR_REFERENCE, show_default=True,
+              help="The topic of the robot references to learn.")
 def train(logs: tuple[Path, ...], out: Path, n_basis: int, width: float | None, ridge: float,
-          joint_covariance: bool, onset_speed: float | None) -> None:
+          joint_covariance: bool, onset_speed: float | None, task: str | None,
+          topic: str) -> None:
     """Train the ProMP model on demonstration LOGS (MCAP files or directories of them)."""
     from teleoplog.promp import SegmentationConfig, TrainConfig, train_model
 
@@ -31,7 +38,7 @@ def train(logs: tuple[Path, ...], out: Path, n_basis: int, width: float | None, 
                     else SegmentationConfig())
     config = TrainConfig(n_basis=n_basis, width=width, ridge=ridge,
                          joint_covariance=joint_covariance, segmentation=segmentation)
-    demonstrations = load_demonstrations(list(logs))
+    demonstrations = load_demonstrations(list(logs), topic=topic, task=task)
     model = train_model(demonstrations, config)
     model.save(out)
     for task in model.tasks:
