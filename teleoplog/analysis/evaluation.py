@@ -288,12 +288,18 @@ def _format_ahead(group: str, rows: dict[str, Any]) -> str:
                      f"[{_cm(cell['methods'][m], 'q1', cell['unit'])}, "
                      f"{_cm(cell['methods'][m], 'q3', cell['unit'])}]" for m in methods]
             lines.append(f"{channel:<12}" + "".join(f"{t:>24}" for t in texts))
-        pooled = list(rows)[-1]
-        tests = rows[pooled][horizon]["mann_whitney"]
-        lines.append(f"Mann-Whitney U ({pooled}, two-sided): " + "; ".join(
-            f"{t['a']} vs {t['b']} p={_p(t['p_value'])} (lower: {t['better']})"
-            for t in tests))
+        lines.append(_mann_whitney_line(rows, horizon))
     return "\n".join(lines)
+
+
+def _mann_whitney_line(rows: dict[str, Any], horizon: str) -> str:
+    """The Mann-Whitney U tests of a horizon on the pooled channels, in one line."""
+    pooled = list(rows)[-1]
+    return f"Mann-Whitney U ({pooled}, two-sided): " + "; ".join(
+        f"{METHOD_LABELS[t['a']]} vs {METHOD_LABELS[t['b']]} p = {_p(t['p_value'])}"
+        + (f" (lower: {METHOD_LABELS[t['better']]})" if t.get("better") in METHOD_LABELS
+           else "")
+        for t in rows[pooled][horizon]["mann_whitney"])
 
 
 def _p(value: float | None) -> str:
@@ -315,10 +321,7 @@ def _markdown_ahead(rows: dict[str, Any]) -> str:
                 f"{_cm(cell['methods'][m], 'median', cell['unit'])} "
                 f"[{_cm(cell['methods'][m], 'q1', cell['unit'])}, "
                 f"{_cm(cell['methods'][m], 'q3', cell['unit'])}]" for m in methods) + " |")
-        pooled = list(rows)[-1]
-        lines += ["", f"Mann-Whitney U ({pooled}, two-sided): " + "; ".join(
-            f"{METHOD_LABELS[t['a']]} vs {METHOD_LABELS[t['b']]} p = {_p(t['p_value'])}"
-            for t in rows[pooled][horizon]["mann_whitney"]), ""]
+        lines += ["", _mann_whitney_line(rows, horizon), ""]
     return "\n".join(lines).rstrip()
 
 
