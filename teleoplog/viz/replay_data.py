@@ -168,8 +168,11 @@ def read_replay(path: str | Path) -> ReplayData:
         reader = LogReader(path)
     notes = tuple(str(w.message) for w in caught if issubclass(w.category, TruncatedLogWarning))
     missing = [topic for topic in REQUIRED_TOPICS if not reader.has_topic(topic)]
+    if missing and reader.recovered:
+        raise LogFormatError(f"{path} was cut off before {', '.join(missing)} "
+                             f"({reader.recovery_note}); replay it again")
     if missing:
-        raise LogFormatError(f"{path.name} is not a replay output (missing "
+        raise LogFormatError(f"{path} is not a replay output (missing "
                              f"{', '.join(missing)}; make one with `teleoplog replay`)")
     references = {role: reader.columns(topic) for role, topic in REFERENCE_STREAMS.items()
                   if reader.has_topic(topic)}

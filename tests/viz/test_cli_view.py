@@ -125,3 +125,16 @@ def test_an_error_while_writing_leaves_no_partial_file(tmp_path, replay_ik):
     assert result.exit_code == 2
     assert "unknown robot model 'no_such_robot'" in result.output
     assert _leftovers(tmp_path) == []
+
+
+def test_a_cut_off_replay_output_is_said_to_be_cut_off(tmp_path, replay_noik):
+    """A replay output cut before its last topics were written: the message says it was
+    cut off (not that it is no replay output)."""
+    data = replay_noik.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 3])
+    result = CliRunner().invoke(cli, ["view", str(cut)])
+    assert result.exit_code == 2, result.output
+    error = [line for line in result.output.splitlines() if "error" in line]
+    assert len(error) == 1 and "was cut off before" in error[0], result.output
+    assert "replay it again" in error[0]
