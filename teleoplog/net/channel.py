@@ -5,7 +5,9 @@ packet k, sent at send_ns[k], gets its own delay tau_k and arrives at send_ns[k]
 unless it is lost; a duplicated packet arrives twice. A packet sent later may arrive
 earlier: reordering emerges from the per-packet delays, as in netem's time-sorted queue.
 The generator is split into three independent streams (delay, loss, duplication), so
-changing the loss model does not change the delays a seed gives.
+changing the loss model does not change the delays a seed gives. A recorded trace
+(:class:`teleoplog.net.trace.TraceDelay` by sequence number) also brings the losses and
+duplicates of the recorded link; the loss and duplication models act on top of them.
 """
 
 from __future__ import annotations
@@ -83,13 +85,19 @@ class ForwardChannel:
         delay_rng, loss_rng, dup_rng = (np.random.default_rng(seed)
                                         for seed in rng.integers(0, 2**63, size=3))
         delays = self.delay.sample(n, delay_rng)
-        lost = self.loss.lost(n, loss_rng)
+        lost = self.loss.lost(n, loss_rng) | self.delay.recorded_losses(n)
         copied = self.duplication.duplicated(n, dup_rng) & ~lost
         kept = np.flatnonzero(~lost)
         copies = np.flatnonzero(copied)
-        index = np.concatenate([kept, copies]).astype(np.int64)
-        is_copy = np.concatenate([np.zeros(kept.size, bool), np.ones(copies.size, bool)])
-        arrive = send_ns[index] + delays[index] + np.where(is_copy, self.duplication.gap_ns, 0)
+        trace_copies, trace_copy_delays = self.delay.recorded_copies(n)
+        again = ~lost[trace_copies]  # a recorded duplicate of a packet lost here is lost too
+        trace_copies, trace_copy_delays = trace_copies[again], trace_copy_delays[again]
+        index = np.concatenate([kept, copies, trace_copies]).astype(np.int64)
+        is_copy = np.concatenate([np.zeros(kept.size, bool),
+                                  np.ones(copies.size + trace_copies.size, bool)])
+        offset = np.concatenate([delays[kept], delays[copies] + self.duplication.gap_ns,
+                                 trace_copy_delays]).astype(np.int64)
+        arrive = send_ns[index] + offset
         order = np.lexsort((is_copy, index, arrive))
         return Deliveries(index=index[order], send_ns=send_ns[index[order]],
                           arrive_ns=arrive[order].astype(np.int64), duplicate=is_copy[order],

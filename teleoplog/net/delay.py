@@ -53,6 +53,14 @@ class DelayModel(SpecModel):
             return np.zeros(0, dtype=np.int64)
         return clip_to_delays(np.asarray(self._draw_ns(n, rng), dtype=np.float64))
 
+    def recorded_losses(self, n: int) -> np.ndarray:
+        """Packets a recorded trace says the link lost (a model records none)."""
+        return np.zeros(n, dtype=bool)
+
+    def recorded_copies(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Extra arrivals a recorded trace holds, as (packet index, delay) (a model: none)."""
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+
 
 
 def _check_jitter(kind: str, name: str, value_ns: int) -> None:

@@ -81,14 +81,21 @@ class ReplayResult:
     trajectory) at the ticks ``undelayed_ns``; None without the IK (it is the stream)."""
 
 
-def forward_channel(config: ReplayConfig) -> ForwardChannel:
-    """The operator-to-robot channel of a configuration (a delay trace if given)."""
+def forward_channel(config: ReplayConfig, stream: OperatorStream | None = None) -> ForwardChannel:
+    """The operator-to-robot channel of a configuration (a delay trace if given).
+
+    A trace recorded from a log is laid on the stream's packets by sequence number, with
+    its losses and duplicates (:mod:`teleoplog.net.trace`); given ``stream``, a trace of
+    another stream is refused (ConfigError) instead of replaying unrelated delays.
+    """
     if config.delays_from:
         source = Path(config.delays_from)
         delay = (TraceDelay.from_csv(source) if source.suffix.lower() == ".csv"
                  else TraceDelay.from_log(source))
     else:
         delay = parse_delay_model(config.forward_delay)
+    if stream is not None and isinstance(delay, TraceDelay):
+        delay.check_stream(stream.values, stream.channels)
     return ForwardChannel.from_specs(delay, config.forward_loss, config.forward_duplicate)
 
 
@@ -116,7 +123,7 @@ def run_replay(
     seeds = np.random.SeedSequence(config.seed).spawn(2)
     forward_rng, backward_rng = (np.random.default_rng(s) for s in seeds)
 
-    deliveries = forward_channel(config).transmit(stream.stamps_ns, forward_rng)
+    deliveries = forward_channel(config, stream).transmit(stream.stamps_ns, forward_rng)
     receiver = Receiver(channels)
     receiver.feed(deliveries, stream.values)
 

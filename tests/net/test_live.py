@@ -121,10 +121,13 @@ def test_delayed_stream_arrives_reordered_no_earlier_than_its_delay(tmp_path):
         first_delay.setdefault(i, d)
     for seq, tau in zip(table.seq.tolist(), table.tau_f_ns.tolist(), strict=True):
         assert tau >= first_delay[seq]                                 # never sent early
-    # a trace taken from this log replays the measured delays, in sequence order
-    trace = TraceDelay.from_log(out)
-    np.testing.assert_array_equal(trace.delays_ns,
-                                  table.tau_f_ns[np.argsort(table.seq, kind="stable")])
+    # a trace taken from this log replays every measured arrival, duplicates included:
+    # packet k gets the delay(s) recorded for seq k
+    again = ForwardChannel(TraceDelay.from_log(out)).transmit(
+        np.arange(100, dtype=np.int64) * 2 * MS, np.random.default_rng(0))
+    assert again.n_duplicates == report.duplicated and again.n_lost == 0
+    assert (sorted(zip(again.index.tolist(), again.delay_ns.tolist(), strict=True))
+            == sorted(zip(table.seq.tolist(), table.tau_f_ns.tolist(), strict=True)))
 
 
 def test_malformed_and_oversized_datagrams_are_counted_and_skipped(tmp_path):

@@ -33,7 +33,9 @@ def replay_options(function):
                      help="Probability of duplicating a packet, e.g. 0.01."),
         click.option("--delays-from", type=click.Path(path_type=Path), default=None,
                      help="Replay the forward delays recorded in a robot-side log "
-                          "(`record udp`) or a CSV of delays, instead of a model."),
+                          "(`record udp`: by sequence number, with its losses) or a CSV "
+                          "of delays, instead of --forward-delay (--loss and --duplicate "
+                          "add to it)."),
         click.option("--backward-delay", "backward_delay_s", type=float, default=0.75,
                      show_default=True, help="Deterministic backward delay tau_b,D in s."),
         click.option("--backward-delay-model", default=None,
@@ -81,8 +83,14 @@ def _progress(label: str, length: int):
         yield _NoBar()
 
 
-def _config(options: dict) -> ReplayConfig:
+def _config(options: dict, ctx: click.Context) -> ReplayConfig:
     delays_from = options.pop("delays_from")
+    given = ctx.get_parameter_source("forward_delay") not in (
+        click.core.ParameterSource.DEFAULT, click.core.ParameterSource.DEFAULT_MAP)
+    if delays_from and given:
+        raise click.UsageError("--delays-from and --forward-delay exclude each other (the "
+                               "trace gives the forward delays; --loss and --duplicate add "
+                               "to it)")
     no_ik = options.pop("no_ik")
     no_undelayed_pass = options.pop("no_undelayed_pass")
     options.pop("model")
@@ -95,10 +103,11 @@ def _config(options: dict) -> ReplayConfig:
 @click.option("--out", type=click.Path(path_type=Path), required=True, help="Output MCAP.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @replay_options
-def replay(log: Path, out: Path, as_json: bool, **options) -> None:
+@click.pass_context
+def replay(ctx: click.Context, log: Path, out: Path, as_json: bool, **options) -> None:
     """Replay an operator LOG under a synthetic network, through predictor and IK."""
     model = options["model"]
-    config = _config(options)
+    config = _config(options, ctx)
     with _progress("replay", 1) as bar:
         def progress(done: int, total: int) -> None:
             bar.length = total
@@ -162,7 +171,7 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
                  scheduler: str | None, force: bool, **options) -> None:
     """Replay every log of PATHS into OUT (same relative layout); exit 1 if any failed."""
     model = options["model"]
-    config = _config(options)
+    config = _config(options, ctx)
     check_workers(workers)
     load_model(model, config.predictor)  # a bad model is one error, not one per job
     sources = find_logs(paths)
