@@ -10,6 +10,7 @@ from teleoplog.channels import HAND_CHANNELS, REFERENCE_CHANNELS
 from teleoplog.errors import ConfigError, LogFormatError, ModelError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import topics as tp
+from teleoplog.net.trace import TraceWarning
 from teleoplog.replay.api import replay_log
 from teleoplog.replay.config import ReplayConfig
 from teleoplog_cli.main import cli
@@ -109,10 +110,12 @@ def test_trace_driven_replay_reuses_recorded_delays(tmp_path, test_log):
         for seq, delay in enumerate(delays.tolist()):
             send = seq * 10_000_000
             writer.write_packet(tp.RECEIVED_PACKETS, seq, send, send + delay, ("x",), [0.0])
-    result, _ = replay_log(test_log, None, None, ReplayConfig(
-        predictor="delayed", ik=False, delays_from=str(trace)))
+    with pytest.warns(TraceWarning, match="lost"):  # the log's packets beyond the trace
+        result, _ = replay_log(test_log, None, None, ReplayConfig(
+            predictor="delayed", ik=False, delays_from=str(trace)))
     measured = result.deliveries.delay_ns[np.argsort(result.deliveries.index)]
     assert np.array_equal(measured[:400], delays)
+    assert result.deliveries.n_lost == len(result.ideal.stamps_ns) - 400
 
 
 def test_no_ik_robot_achieves_the_reference(tmp_path, test_log):
