@@ -168,3 +168,34 @@ def test_cli_short_csv_warns_once_and_log_trace_records_its_source(tmp_path, tes
     assert f"100 delays for {n} packets" in lines[0]
     config = LogReader(out).metadata_value("provenance", "config")
     assert config["delays_from"] == str(delays) and config["forward_loss"] == "bernoulli:p=0.1"
+
+
+def test_a_live_recording_imports_as_the_operator_stream_it_received(lossy_trace, test_log,
+                                                                     tmp_path):
+    """`import received`: one sample per packet that arrived (duplicates once), the
+    operator's values at its send stamps, the losses as gaps; it then replays."""
+    path, report = lossy_trace
+    result = CliRunner().invoke(cli, ["import", "received", str(path), "--out",
+                                      str(tmp_path), "--task", "pick"])
+    assert result.exit_code == 0, result.output
+    [imported] = sorted(tmp_path.rglob("*.mcap"))
+    stream = read_operator_stream(imported)
+    packets = read_packets(path)
+    seqs = np.unique(packets.seq)
+    original = read_operator_stream(test_log)
+    np.testing.assert_array_equal(stream.values, original.values[seqs])
+    assert stream.channels == original.channels
+    assert np.all(np.diff(stream.stamps_ns) > 0)
+    info = LogReader(imported).metadata()["demonstration"]
+    assert int(info["lost"]) == report.dropped and int(info["duplicates"]) == report.duplicated
+    assert int(info["samples"]) == len(original.stamps_ns) - report.dropped
+    _, summary = replay_log(imported, None, None, ReplayConfig(**FAST))
+    assert summary["packets"]["sent"] == len(seqs)
+
+
+def test_importing_what_is_not_a_live_recording_is_one_error(tmp_path, test_log):
+    result = CliRunner().invoke(cli, ["import", "received", str(test_log), "--out",
+                                      str(tmp_path / "out")])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "no topic '/robot/received'" in result.output
+    assert not (tmp_path / "out").exists()

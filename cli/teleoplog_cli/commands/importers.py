@@ -8,6 +8,7 @@ import click
 
 from teleoplog.data.importers.andydata import import_andydata
 from teleoplog.data.importers.layout import DEFAULT_RATE_HZ, SPLITS
+from teleoplog.data.importers.received import import_received
 from teleoplog.data.importers.rosbag import import_rosbag
 from teleoplog.data.importers.xsens import import_xsens
 
@@ -29,7 +30,8 @@ def _report(kind: str, written: list[Path], out: Path) -> None:
 
 @click.group(name="import")
 def import_group() -> None:
-    """Import recordings (the paper's dataset, Xsens CSV, ROS bags) as MCAP logs."""
+    """Import recordings (the paper's dataset, Xsens CSV, ROS bags, live recordings) as
+    MCAP logs."""
 
 
 @import_group.command()
@@ -76,6 +78,20 @@ def rosbag(bags: tuple[Path, ...], out: Path, joints: str | None, joint_topic: s
     written = import_rosbag(bags, out, joints=names, joint_topic=joint_topic, task=task,
                             split=split)
     _report("rosbag", written, out)
+
+
+@import_group.command()
+@click.argument("sources", nargs=-1, required=True, type=click.Path(path_type=Path))
+@_OUT
+@click.option("--task", default=None, help="Task label (default: from the file name).")
+@_SPLIT
+@click.option("--topic", default=None, help="The packet topic, if the log has several.")
+def received(sources: tuple[Path, ...], out: Path, task: str | None, split: str,
+             topic: str | None) -> None:
+    """What `record udp` received, as operator logs (one sample per packet that arrived,
+    at its send stamp; losses are gaps)."""
+    written = import_received(sources, out, task=task, split=split, topic=topic)
+    _report("received", written, out)
 
 
 COMMANDS = [import_group]

@@ -1,0 +1,74 @@
+"""A robot-side recording (``teleoplog record udp``) as an operator log.
+
+What the robot received is the operator's stream minus what the network lost: one sample
+per sequence number that arrived (a duplicate counted once), at its send stamp (the
+operator's clock), in sequence order. Lost packets are gaps in the stream (nothing is
+invented for them), which the log's metadata counts. The result trains and replays like
+any operator log under a delay model. It is not the stream the recorded network carried:
+that one is the log that was streamed, which ``replay --delays-from`` the recording replays
+packet by packet (the imported log, numbered without the lost packets, is refused there
+once the recording lost any).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from teleoplog.data.demo_logs import find_logs, write_reference_demonstration
+from teleoplog.data.importers.layout import check_split, log_path, number_within_groups, task_label
+from teleoplog.errors import ImportFormatError
+from teleoplog.net.logs import read_packets
+from teleoplog.provenance import provenance
+
+
+def received_stream(path: Path, topic: str | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], dict[str, int]]:
+    """(send stamps [n], values [n, C], channel names, counts) of a recording's packets:
+    one row per sequence number received, in sequence order."""
+    table = read_packets(path, topic)
+    if len(table.seq) < 2:
+        raise ImportFormatError(f"{path}: {len(table.seq)} packets received; an operator "
+                                "log needs at least 2")
+    if not table.names or len(table.names) != table.values.shape[1]:
+        raise ImportFormatError(f"{path}: the packets do not name their {table.values.shape[1]} "
+                                "values")
+    seq, first = np.unique(table.seq, return_index=True)  # sorted; the first arrival of each
+    stamps = table.send_ns[first]
+    if np.any(np.diff(stamps) <= 0):
+        k = int(np.flatnonzero(np.diff(stamps) <= 0)[0])
+        raise ImportFormatError(f"{path}: packet {seq[k + 1]} was sent no later than packet "
+                                f"{seq[k]}: not one operator stream")
+    counts = {"received": int(len(table.seq)), "samples": int(len(seq)),
+              "duplicates": int(len(table.seq) - len(seq)),
+              "lost": int(seq[-1] - seq[0] + 1 - len(seq)),
+              "first_seq": int(seq[0])}
+    return stamps, table.values[first], tuple(table.names), counts
+
+
+def import_received(sources: Sequence[Path | str], out_dir: Path | str, *,
+                    task: str | None = None, split: str = "train",
+                    topic: str | None = None) -> list[Path]:
+    """Convert recordings into ``out_dir/<split>/<task>/<n>.mcap`` operator logs.
+
+    ``task`` defaults to each recording's file name (as a task label). Every recording
+    is read and checked before the first log is written.
+    """
+    check_split(split)
+    files = find_logs(sources)
+    streams = [received_stream(p, topic) for p in files]
+    tasks = [task_label(task) if task else task_label(p.stem) for p in files]
+    written = []
+    for path, (stamps, values, names, counts), label, repetition in zip(
+            files, streams, tasks, number_within_groups(tasks), strict=True):
+        info = {"dataset": "received", "task": label, "split": split,
+                "repetition": str(repetition), "source": path.name,
+                **{key: str(value) for key, value in counts.items()}}
+        made_by = provenance("import received", {"task": label, "split": split,
+                                                 "topic": topic}, inputs=[path])
+        written.append(write_reference_demonstration(
+            log_path(Path(out_dir), split, label, repetition), stamps, values, names, info,
+            made_by))
+    return written
