@@ -15,7 +15,12 @@ At every tick (Appendix IV-C to IV-G):
    learned mean by more than the learned standard deviation + 5 cm on a hand coordinate
    switches to the delayed signal (fallback, S29);
 4. the reference is the posterior mean at (t - t0) + tau_b (S26) and the horizon the
-   following samples, one per tick.
+   following samples, one per tick;
+5. a predicted motion hands back to the delayed signal when it ends (a rest at its end, or
+   a long pause), and also when the stream falls silent for longer than the horizon covers
+   (:meth:`PrescientPredictor.silence_limit_ns`): without observations no rest can be seen
+   and the posterior is no longer corrected, so the reference would stay on the learned
+   mean, away from the operator's last pose, for as long as the silence lasts (S29).
 
 Beyond the paper: every ``refit_interval_ns`` alpha is re-estimated on all observations so
 far and the tasks compared again, each at its best time modulation (with hysteresis);
@@ -176,6 +181,16 @@ class PrescientPredictor:
         self._blend: _Blend | None = None
         self._last_reference: np.ndarray | None = None
         self._last_beta = np.zeros(len(self.channels))
+        self._last_arrival_ns: int | None = None
+
+    @property
+    def silence_limit_ns(self) -> int:
+        """How long the stream may fall silent (no new observation received) before a
+        predicted motion hands back to the delayed signal: the horizon's span, which S26
+        gives the controller for the ticks without a new reference, and at least a rest
+        (``rest_duration_ns``)."""
+        config = self.config
+        return max(config.horizon_ticks * TICK_NS, config.rest_duration_ns)
 
     @property
     def counters(self) -> ObservationCounters:
@@ -196,6 +211,7 @@ class PrescientPredictor:
         for observation in new_observations:
             accepted = self.filter.accept(observation)
             if accepted is not None:
+                self._last_arrival_ns = now_ns
                 self._observe(int(observation.send_ns), accepted[0], accepted[1])
         if self.filter.latest is None:
             return empty_output("idle", len(self.channels), tau_b_ns)
@@ -326,6 +342,12 @@ class PrescientPredictor:
                 self._recognise(now_ns, tau_b_ns)
         elif self.mode == "prescient" and motion.diverged:
             self._on_divergence(now_ns, tau_b_ns)
+        elif self.mode == "prescient" and now_ns - self._last_arrival_ns > self.silence_limit_ns:
+            # No observation for longer than the horizon covers: no rest can be seen and the
+            # posterior is not corrected any more, so the motion's end cannot be told from
+            # the observations; back to the last observation (S29, "fallback": as after a
+            # divergence, delayed until the motion ends at a rest).
+            self._start_fallback()
         elif self.mode == "prescient":
             task = self.model.tasks[motion.task_index]
             phase = phase_of(latest - motion.onset_ns, motion.alpha, task.mean_duration_ns)

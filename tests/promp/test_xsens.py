@@ -49,3 +49,24 @@ def test_promp_beats_delayed_one_second_ahead_on_a_held_out_recording():
         promp_errors.append(np.abs(predicted - demo.values[k + ahead]).mean())
         delayed_errors.append(np.abs(demo.values[k] - demo.values[k + ahead]).mean())
     assert np.mean(promp_errors) < 0.7 * np.mean(delayed_errors)
+
+
+def test_a_held_out_recording_ends_on_the_operators_last_pose():
+    """The recordings stop while the hands still move (no rest to see). Leaving p3 out, the
+    predictor is still predicting when its stream stops; once the stream is silent the
+    reference comes back to the last observation instead of staying on the learned end of
+    the motion (6 cm away before the fix; found on leave-one-out replays of these data)."""
+    from synthetic_promp import replay
+
+    from teleoplog.predictors import make_predictor
+    from teleoplog.timebase import NS_PER_S
+
+    model = train_model([_load(i) for i in (1, 2, 4, 5, 6)])
+    demo = _load(3)
+    tau = 3 * NS_PER_S // 4
+    result = replay(make_predictor("promp", model), demo, tau, tau, extra_s=2.0)
+    stopped = int(np.searchsorted(result.ticks_ns, demo.stamps_ns[-1] + tau))
+    assert result.outputs[stopped].mode == "prescient"
+    last = result.outputs[-1]
+    assert last.mode != "prescient"
+    np.testing.assert_array_equal(last.reference, demo.values[-1])
