@@ -45,9 +45,13 @@ def format_summary(summary: dict[str, Any]) -> str:
     elif not summary["complete"]:
         state = ", NOT FINISHED: recovered"
     lines = [f"{summary['path']}  ({summary['duration_s']:.2f} s{state})"]
-    for name, topic in summary["topics"].items():
+    topics = summary["topics"]
+    name_width = max([28, *(len(name) for name in topics)])  # columns fit the longest
+    type_width = max([38, *(len(topic["type"]) for topic in topics.values())])
+    for name, topic in topics.items():
         rate = f"{topic['rate_hz']:.1f} Hz" if topic["rate_hz"] else "-"
-        lines.append(f"  {name:<28} {topic['type']:<38} {topic['count']:>7}  {rate}")
+        lines.append(f"  {name:<{name_width}} {topic['type']:<{type_width}} "
+                     f"{topic['count']:>7}  {rate}")
     demo = summary["metadata"].get("demonstration")
     if demo:
         keys = ("dataset", "task", "split", "repetition")

@@ -156,3 +156,16 @@ def test_record_synth_unknown_dataset_is_a_usage_error(tmp_path: Path) -> None:
     result = _run("record", "synth", "--dataset", "nope", "--out", tmp_path)
     assert result.exit_code == 2
     assert not any(tmp_path.iterdir())
+
+
+def test_info_columns_stay_aligned_with_long_topic_names(tmp_path: Path) -> None:
+    path = tmp_path / "long.mcap"
+    with LogWriter(path) as writer:
+        for topic in ("/x", "/operator/camera/third_person/compressed_reference"):
+            for i in range(3):
+                writer.write_reference(topic, i * TICK_NS, ("a",), np.array([float(i)]))
+    result = CliRunner().invoke(cli, ["info", str(path)])
+    assert result.exit_code == 0, result.output
+    rows = [line for line in result.output.splitlines() if line.startswith("  /")]
+    assert len(rows) == 2
+    assert len({row.index("teleoplog_msgs") for row in rows}) == 1  # the type column
