@@ -128,6 +128,9 @@ class UdpRecorder:
         self._sock.settimeout(POLL_INTERVAL_S)
         with contextlib.suppress(OSError):
             self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER_BYTES)
+        # Kernel stamps from the moment the socket listens: a datagram queued before the
+        # option is set carries none, and would be stamped when read (late, out of order).
+        self._reader = DatagramReader(self._sock)
         self.address: tuple[str, int] = self._sock.getsockname()[:2]
         self.stats = RecorderStats()
         self._template: PacketTemplate | None = None
@@ -190,7 +193,7 @@ class UdpRecorder:
         deadline = None if duration_s is None else begin + duration_s
         next_flush = None if self.flush_interval_s is None else begin + self.flush_interval_s
         buffer = bytearray(MAX_DATAGRAM_BYTES + 1)
-        reader = DatagramReader(self._sock)
+        reader = self._reader
         stats.kernel_stamps = reader.kernel_stamps
         drain_until = None
         while True:

@@ -247,3 +247,32 @@ def test_cli_user_errors_are_config_errors(tmp_path, command, args):
     args = [str(log) if a == "LOG" else str(tmp_path / a) if a == "x.mcap" else a for a in args]
     result = CliRunner().invoke(command, args)
     assert isinstance(result.exception, ConfigError), result.output
+
+
+def test_datagrams_queued_before_the_recorder_runs_keep_their_arrival_stamps(tmp_path):
+    """A datagram that reached the listening socket before the recording loop started is
+    stamped when it arrived (by the kernel), not when it was read: it is neither late nor
+    out of order with those after it."""
+    out = tmp_path / "early.mcap"
+    recorder = UdpRecorder(out)
+    if sys.platform != "linux":
+        pytest.skip("kernel receive stamps are a Linux feature")
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.sendto(encode_hello(0, 0, NAMES), recorder.address)
+        sent_first_ns = time.time_ns()
+        sock.sendto(encode_data(0, 0, np.zeros(3)), recorder.address)
+        time.sleep(0.3)  # the loop is not running yet: the datagram waits in the buffer
+        thread = threading.Thread(target=recorder.run, kwargs={"handle_signals": False},
+                                  daemon=True)
+        thread.start()
+        for k in range(1, 4):
+            sock.sendto(encode_data(k, k * 10 * MS, np.zeros(3)), recorder.address)
+    deadline = time.monotonic() + 5.0
+    while recorder.stats.recorded < 4 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    recorder.stop()
+    thread.join(5.0)
+    recorder.close()
+    packets = read_packets(out)
+    assert packets.seq.tolist() == [0, 1, 2, 3]
+    assert packets.receive_ns[0] - sent_first_ns < 100 * MS  # not the 300 ms it waited
