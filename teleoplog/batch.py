@@ -6,11 +6,21 @@ A job turns an input log into an output file. Jobs whose output is already compl
 ``group`` (say, the replays of one log under several networks or predictors) run one
 after the other in the same worker, so they share its per-process caches (a log's
 non-delayed pass, the IK's settle, the model file).
+
+Interrupting a batch (Ctrl-C, or SIGTERM as a cluster scheduler's cancel sends) stops it
+at once: jobs not started are cancelled, the worker processes are terminated (a job in
+flight unwinds, so its ``.partial`` file is removed), and :class:`KeyboardInterrupt` is
+raised (:class:`Terminated` for SIGTERM). Every output left behind is whole; a re-run
+skips them and does the rest.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import os
+import signal
+import threading
 import traceback
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
@@ -20,6 +30,14 @@ from typing import Any
 from threadpoolctl import threadpool_limits
 
 from teleoplog.errors import ConfigError, TeleoplogError
+from teleoplog.log.writer import partial_path
+
+WORKER_STOP_TIMEOUT_S = 5.0
+"""How long a terminated worker may take to unwind its job before it is killed."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM during :func:`run_jobs`: handled like Ctrl-C (the CLI exits 130)."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +83,86 @@ def _run_group_single_threaded(function: Callable[[Path, Path, dict[str, Any]], 
     """
     with threadpool_limits(limits=1):
         return [_run_one(function, job) for job in jobs]
+
+
+_in_job = False
+"""In a pool worker: whether a group of jobs is running (a SIGTERM then unwinds it)."""
+
+
+class _WorkerTerminated(BaseException):
+    """Raised in a pool worker's job by SIGTERM: its ``with`` blocks clean up on the way out."""
+
+
+def _on_sigterm_in_worker(signum: int, frame: object) -> None:
+    if _in_job:
+        raise _WorkerTerminated
+    os._exit(128 + signum)
+
+
+def _init_worker() -> None:
+    """A pool worker ignores Ctrl-C (sent to the whole process group): the parent decides,
+    and terminates the workers; SIGTERM unwinds the job in flight, then ends the worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_sigterm_in_worker)
+
+
+def _run_group_in_worker(function: Callable[[Path, Path, dict[str, Any]], Any],
+                         jobs: Sequence[Job]) -> list[JobResult]:
+    """:func:`_run_group_single_threaded` in a pool worker; on SIGTERM the job in flight
+    unwinds (a :class:`~teleoplog.log.writer.LogWriter` removes its ``.partial``) and the
+    worker ends without taking another job."""
+    global _in_job
+    try:
+        _in_job = True
+        return _run_group_single_threaded(function, jobs)
+    except _WorkerTerminated:
+        os._exit(128 + signal.SIGTERM)
+    finally:
+        _in_job = False
+
+
+@contextlib.contextmanager
+def _sigterm_raises_terminated(enabled: bool):
+    """While the batch runs, SIGTERM raises :class:`Terminated` in the main thread."""
+    if not enabled or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_sigterm(signum: int, frame: object) -> None:
+        raise Terminated(f"terminated by signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Cancel the jobs not started and end the workers (SIGTERM, then SIGKILL if a job
+    does not unwind within :data:`WORKER_STOP_TIMEOUT_S`)."""
+    # No public way to reach the workers before Python 3.14 (terminate_workers()).
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.terminate()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(WORKER_STOP_TIMEOUT_S)
+            if process.is_alive():
+                process.kill()
+                process.join(WORKER_STOP_TIMEOUT_S)
+    with contextlib.suppress(Exception):
+        pool.shutdown(wait=True)
+
+
+def _remove_partials(jobs: Sequence[Job]) -> None:
+    """Remove what interrupted jobs may have left: never taken for a whole output (only the
+    final name is), but not worth keeping either; a re-run redoes those jobs."""
+    for job in jobs:
+        with contextlib.suppress(OSError):
+            partial_path(job.target).unlink(missing_ok=True)
 
 
 def grouped_by_source(jobs: Sequence[Job], workers: int) -> list[Job]:
@@ -119,11 +217,15 @@ def run_jobs(
     scheduler: str | None = None,
     force: bool = False,
     on_result: Callable[[JobResult], None] | None = None,
+    handle_signals: bool = True,
 ) -> list[JobResult]:
     """Run ``function`` over ``jobs``; results in job order.
 
     ``workers`` > 1 uses a local process pool; ``scheduler`` (an address such as
     ``tcp://host:8786``, or a ``distributed.Client``) runs on a Dask cluster.
+    On Ctrl-C the batch stops (see the module's docstring) and KeyboardInterrupt is
+    raised; with ``handle_signals`` (called from the main thread), SIGTERM does the same
+    and raises :class:`Terminated`.
     """
     check_workers(workers)
     jobs = list(jobs)
@@ -143,20 +245,37 @@ def run_jobs(
             on_result(result)
 
     groups = _groups(jobs, todo)
-    if scheduler is not None:
-        _run_on_dask(function, jobs, groups, scheduler, record)
-    elif workers == 1 or len(groups) <= 1:
-        for group in groups:
-            for index in group:
-                record(index, _run_one(function, jobs[index]))
-    else:
-        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_run_group_single_threaded, function,
-                                   [jobs[i] for i in group]): group for group in groups}
-            for future in cf.as_completed(futures):
-                for index, result in zip(futures[future], future.result(), strict=True):
-                    record(index, result)
+    with _sigterm_raises_terminated(handle_signals):
+        if scheduler is not None:
+            _run_on_dask(function, jobs, groups, scheduler, record)
+            return [results[i] for i in range(len(jobs))]
+        try:
+            if workers == 1 or len(groups) <= 1:
+                for group in groups:
+                    for index in group:
+                        record(index, _run_one(function, jobs[index]))
+            else:
+                _run_in_pool(function, jobs, groups, workers, record)
+        except BaseException:  # interrupted: every job has ended, none is writing
+            _remove_partials([jobs[i] for i in todo if i not in results])
+            raise
     return [results[i] for i in range(len(jobs))]
+
+
+def _run_in_pool(function, jobs: list[Job], groups: list[list[int]], workers: int,
+                 record: Callable[[int, JobResult], None]) -> None:
+    """The groups on a local process pool; interrupted, it stops at once (:func:`_stop_pool`)."""
+    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_init_worker)
+    try:
+        futures = {pool.submit(_run_group_in_worker, function,
+                               [jobs[i] for i in group]): group for group in groups}
+        for future in cf.as_completed(futures):
+            for index, result in zip(futures[future], future.result(), strict=True):
+                record(index, result)
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _run_on_dask(function, jobs: list[Job], groups: list[list[int]], scheduler: Any,
@@ -171,6 +290,7 @@ def _run_on_dask(function, jobs: list[Job], groups: list[list[int]], scheduler: 
         client = Client(scheduler, timeout=5) if own_client else scheduler
     except (OSError, TimeoutError) as error:
         raise ConfigError(f"cannot reach the Dask scheduler {scheduler}: {error}") from None
+    futures: dict[Any, tuple[int, ...]] = {}
     try:
         futures = {client.submit(_run_group_single_threaded, function,
                                  [jobs[i] for i in group], pure=False): tuple(group)
@@ -178,6 +298,12 @@ def _run_on_dask(function, jobs: list[Job], groups: list[list[int]], scheduler: 
         for future in as_completed(futures):
             for index, result in zip(futures[future], future.result(), strict=True):
                 record(index, result)
+    except BaseException:
+        # Interrupted: nothing more starts; a job already running on a worker (a thread
+        # there, which cannot be stopped) ends on its own, its output whole or not at all.
+        with contextlib.suppress(Exception):
+            client.cancel(list(futures), force=True)
+        raise
     finally:
         if own_client:
             client.close()
