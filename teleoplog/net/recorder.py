@@ -40,7 +40,7 @@ from teleoplog.log import LogWriter
 from teleoplog.log.packet_template import PacketTemplate
 from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog.log.types import PACKET
-from teleoplog.log.writer import DEFAULT_CHUNK_SIZE
+from teleoplog.log.writer import DEFAULT_CHUNK_SIZE, partial_path
 from teleoplog.net.address import LOOPBACK, udp_socket
 from teleoplog.net.rxstamp import DatagramReader
 from teleoplog.net.wire import MAX_DATAGRAM_BYTES, DataPacket, MalformedPacket, decode_packet
@@ -99,6 +99,22 @@ class RecorderStats:
                 "last_receive_ns": self.last_receive_ns}
 
 
+def check_recording_target(out: Path) -> None:
+    """A live recording cannot be made again: it never replaces a log, nor the ``.partial``
+    file a killed recorder left (which holds what it had flushed), unless told to
+    (``overwrite``, the CLI's ``--force``)."""
+    if out.is_dir():
+        raise ConfigError(f"the output {out} is a folder; give a file name")
+    if out.exists():
+        raise ConfigError(f"{out} exists: a recording never replaces a file; give another "
+                          f"--out, or --force to replace it")
+    partial = partial_path(out)
+    if partial.exists():
+        raise ConfigError(f"{partial} holds an unfinished recording (its recorder was "
+                          f"stopped before it finished); move it away, or --force to "
+                          f"replace it")
+
+
 class UdpRecorder:
     """Listen on ``host:port`` (port 0: a free port, see :attr:`address`) and record to ``out``."""
 
@@ -106,13 +122,16 @@ class UdpRecorder:
                  topic: str = RECEIVED_PACKETS,
                  flush_interval_s: float | None = DEFAULT_FLUSH_INTERVAL_S,
                  chunk_size: int = DEFAULT_CHUNK_SIZE,
-                 max_unnamed: int = DEFAULT_MAX_UNNAMED) -> None:
+                 max_unnamed: int = DEFAULT_MAX_UNNAMED,
+                 overwrite: bool = False) -> None:
         if flush_interval_s is not None and not (0 < flush_interval_s < float("inf")):
             raise ConfigError(f"the flush interval must be a positive number of seconds, "
                               f"got {flush_interval_s}")
         if max_unnamed < 0:
             raise ConfigError("max_unnamed cannot be negative")
         self.out = Path(out)
+        if not overwrite:
+            check_recording_target(self.out)
         self.topic = topic
         self.flush_interval_s = flush_interval_s
         self.chunk_size = chunk_size

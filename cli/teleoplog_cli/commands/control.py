@@ -8,6 +8,14 @@ from pathlib import Path
 import click
 import numpy as np
 
+from teleoplog.atomic import check_output_file
+
+
+def _output_file(_ctx: click.Context, _param: click.Parameter, value: str) -> Path:
+    """--out names a file: refused if it ends in a separator or is a folder."""
+    return check_output_file(value)
+
+
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
                       help="icub-models robot.")
 _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
@@ -15,7 +23,7 @@ _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary 
 
 @click.command()
 @click.argument("human_log", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True,
+@click.option("--out", required=True, callback=_output_file,
               help="Output MCAP: the references on /operator/reference.")
 @_MODEL
 @click.option("--topic", default=None, help="Segment topic (default: /operator/segments).")
@@ -48,7 +56,7 @@ def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, han
 
 @click.command()
 @click.argument("reference_log", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True,
+@click.option("--out", required=True, callback=_output_file,
               help="Output MCAP: joint states, achieved references, IK status, frames.")
 @_MODEL
 @click.option("--topic", default=None,

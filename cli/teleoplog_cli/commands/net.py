@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from teleoplog.atomic import check_output_file
 from teleoplog.errors import ConfigError
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.address import is_loopback, parse_address
@@ -65,19 +66,22 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
 @click.command()
 @click.option("--listen", default="127.0.0.1:9870", show_default=True, metavar="HOST:PORT",
               help="Where to listen (port 0: any free port, printed on start).")
-@click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True,
-              help="The MCAP log to write.")
+@click.option("--out", required=True, callback=lambda _c, _p, value: check_output_file(value),
+              help="The MCAP log to write (never replaced, unless --force).")
 @click.option("--duration", type=float, default=None, help="Stop after this many seconds "
               "(default: at SIGINT / SIGTERM).")
 @click.option("--flush-interval", type=float, default=DEFAULT_FLUSH_INTERVAL_S,
               show_default=True, help="Seconds between two flushes of the log to disk.")
 @click.option("--topic", default=RECEIVED_PACKETS, show_default=True)
+@click.option("--force", is_flag=True, help="Replace --out (or the .partial file of an "
+              "unfinished recording) if it exists: a recording cannot be made again.")
 def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
-        topic: str) -> None:
+        topic: str, force: bool) -> None:
     """Record the operator packets arriving over UDP into an MCAP log."""
     host, port = parse_address(listen, allow_any_port=True)
     check_duration(duration)
-    with UdpRecorder(out, host, port, topic=topic, flush_interval_s=flush_interval) as recorder:
+    with UdpRecorder(out, host, port, topic=topic, flush_interval_s=flush_interval,
+                     overwrite=force) as recorder:
         where = f"{recorder.address[0]}:{recorder.address[1]}"
         note = "" if is_loopback(host) else " (not loopback: reachable from the network)"
         stats = recorder.run(duration, on_start=lambda: click.echo(
