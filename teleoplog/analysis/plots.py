@@ -7,8 +7,7 @@ the callers skip the figures with :data:`MATPLOTLIB_MISSING` as a note.
 from __future__ import annotations
 
 import importlib.util
-import os
-import tempfile
+import io
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -16,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from teleoplog.analysis.ahead import METHOD_LABELS, AheadErrors, horizon_key
+from teleoplog.atomic import write_bytes_atomically
 
 MATPLOTLIB_MISSING = "figures skipped: matplotlib is not installed (pip install matplotlib)"
 METHOD_COLOURS = {"promp": "#1f77b4", "lstm": "#ff7f0e", "constant_velocity": "#2ca02c",
@@ -37,18 +37,12 @@ def _pyplot():
 
 
 def _save(figure, path: Path) -> Path:
-    """Write a PNG atomically (temporary file, then rename); no timestamps in the file."""
+    """Write a PNG atomically (whole or not at all, umask honoured); no timestamps in it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png",
-                                         dir=path.parent)
-    os.close(handle)
-    try:
-        figure.savefig(temporary, dpi=110, metadata={"Software": None})
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    png = io.BytesIO()
+    figure.savefig(png, format="png", dpi=110, metadata={"Software": None})
+    write_bytes_atomically(path, png.getvalue())
     return path
 
 

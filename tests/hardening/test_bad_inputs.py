@@ -333,6 +333,12 @@ CASES: list[tuple[str, list[str], str]] = [
     # demo: refused before any work
     ("demo-zero-workers", ["demo", "--out", "OUT", "--workers", "0"], "workers"),
     ("demo-negative-seed", ["demo", "--out", "OUT", "--seed", "-1"], "seed"),
+    # an output file named as a folder (pathlib would drop the separator)
+    ("replay-out-folder", ["replay", "{log:good}", "--model", "{model:good}", "--no-ik",
+                           "--out", "OUT/"], "is a folder"),
+    ("train-out-folder", ["train", GOOD_TRAIN, "--out", "OUT/"], "is a folder"),
+    ("simulate-out-folder", ["simulate", "{joints:good}", "--out", "OUT/"], "is a folder"),
+    ("view-rrd-folder", ["view", "{log:good}", "--rrd", "OUT/"], "is a folder"),
 ]
 
 
@@ -345,7 +351,8 @@ def sources(bad_logs, models, human_logs, joint_logs, files):
 @pytest.mark.parametrize(("args", "word"), [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, sources, args, word):
     out = tmp_path / "out"
-    argv = [str(out) if a == "OUT" else a for a in resolve(args, sources)]
+    argv = [str(out) if a == "OUT" else str(out) + "/" if a == "OUT/" else a
+            for a in resolve(args, sources)]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a log read in part warns; the warning is tested apart
         result = CliRunner().invoke(cli, argv)

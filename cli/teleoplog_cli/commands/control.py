@@ -8,13 +8,7 @@ import click
 import numpy as np
 
 from teleoplog import strict_json
-from teleoplog.atomic import check_output_file
-
-
-def _output_file(_ctx: click.Context, _param: click.Parameter, value: str) -> Path:
-    """--out names a file: refused if it ends in a separator or is a folder."""
-    return check_output_file(value)
-
+from teleoplog_cli.options import output_file
 
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
                       help="icub-models robot.")
@@ -23,7 +17,7 @@ _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary 
 
 @click.command()
 @click.argument("human_log", type=click.Path(path_type=Path))
-@click.option("--out", required=True, callback=_output_file,
+@click.option("--out", required=True, callback=output_file,
               help="Output MCAP: the references on /operator/reference.")
 @_MODEL
 @click.option("--topic", default=None, help="Segment topic (default: /operator/segments).")
@@ -56,7 +50,7 @@ def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, han
 
 @click.command()
 @click.argument("reference_log", type=click.Path(path_type=Path))
-@click.option("--out", required=True, callback=_output_file,
+@click.option("--out", required=True, callback=output_file,
               help="Output MCAP: joint states, achieved references, IK status, frames.")
 @_MODEL
 @click.option("--topic", default=None,

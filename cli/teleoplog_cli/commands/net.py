@@ -7,7 +7,6 @@ from pathlib import Path
 import click
 import numpy as np
 
-from teleoplog.atomic import check_output_file
 from teleoplog.errors import ConfigError
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.address import is_loopback, parse_address
@@ -15,6 +14,7 @@ from teleoplog.net.channel import ForwardChannel
 from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder, check_duration
 from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, check_stream_options, stream_log
 from teleoplog.replay.stream import read_operator_stream
+from teleoplog_cli.options import output_file
 
 
 @click.command()
@@ -66,7 +66,7 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
 @click.command()
 @click.option("--listen", default="127.0.0.1:9870", show_default=True, metavar="HOST:PORT",
               help="Where to listen (port 0: any free port, printed on start).")
-@click.option("--out", required=True, callback=lambda _c, _p, value: check_output_file(value),
+@click.option("--out", required=True, callback=output_file,
               help="The MCAP log to write (never replaced, unless --force).")
 @click.option("--duration", type=float, default=None, help="Stop after this many seconds "
               "(default: at SIGINT / SIGTERM).")

@@ -14,6 +14,7 @@ from teleoplog.batch import check_workers, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
+from teleoplog_cli.options import output_file
 
 
 def replay_options(function):
@@ -100,7 +101,7 @@ def _config(options: dict, ctx: click.Context) -> ReplayConfig:
 
 @click.command()
 @click.argument("log", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True, help="Output MCAP.")
+@click.option("--out", required=True, callback=output_file, help="Output MCAP.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @replay_options
 @click.pass_context

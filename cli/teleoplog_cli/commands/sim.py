@@ -9,6 +9,7 @@ import click
 
 from teleoplog import strict_json
 from teleoplog.errors import ConfigError
+from teleoplog_cli.options import output_file
 
 
 def _camera_size(text: str) -> tuple[int, int]:
@@ -21,7 +22,7 @@ def _camera_size(text: str) -> tuple[int, int]:
 
 @click.command()
 @click.argument("joint_log", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True,
+@click.option("--out", required=True, callback=output_file,
               help="Output MCAP: what the simulated robot did (docs/simulation.md).")
 @click.option("--topic", default="/robot/joint_states", show_default=True,
               help="The sensor_msgs/JointState topic holding the joint commands.")

@@ -8,11 +8,12 @@ import click
 
 from teleoplog.data.demo_logs import load_demonstrations
 from teleoplog.log.topics import OPERATOR_REFERENCE
+from teleoplog_cli.options import output_file
 
 
 @click.command("train")
 @click.argument("logs", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("--out", "-o", "out", required=True, type=click.Path(path_type=Path),
+@click.option("--out", "-o", "out", required=True, callback=output_file,
               help="The model file to write (.npz).")
 @click.option("--basis", "n_basis", default=25, show_default=True,
               help="Number m of radial basis functions per ProMP (S13).")

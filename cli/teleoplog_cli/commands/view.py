@@ -7,11 +7,12 @@ from pathlib import Path
 import click
 
 from teleoplog.viz.recording import display_available, open_viewer, write_view
+from teleoplog_cli.options import output_file
 
 
 @click.command()
 @click.argument("replay_log", type=click.Path(path_type=Path))
-@click.option("--rrd", type=click.Path(path_type=Path, dir_okay=False), default=None,
+@click.option("--rrd", default=None, callback=output_file,
               help="Where to write the recording (default: OUT.rrd beside OUT.mcap).")
 @click.option("--spawn", is_flag=True,
               help="Also open the recording in the Rerun viewer (needs a display).")
