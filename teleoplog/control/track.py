@@ -143,3 +143,12 @@ def track_log(
                           for name, (xyz, quat) in result.frames.items()]
             writer.write(tp.TF, t.TF_MESSAGE, m.tf_message(transforms), stamp)
     return Path(out), tracking.summary
+
+
+def track_job(source: Path, target: Path, options: dict[str, Any]) -> dict[str, Any]:
+    """A batch job: ``options`` holds ``model``, ``topic``, ``settle_ticks`` and ``config``
+    (an IKConfig as a dict); returns the tracking summary."""
+    _, summary = track_log(source, target, options.get("model", DEFAULT_MODEL),
+                           IKConfig(**options.get("config", {})), options.get("topic"),
+                           options.get("settle_ticks", SETTLE_TICKS))
+    return summary

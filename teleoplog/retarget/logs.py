@@ -74,3 +74,12 @@ def retarget_log(
         for stamp, row in zip(reference.stamps_ns.tolist(), reference.values, strict=True):
             writer.write_reference(OPERATOR_REFERENCE, stamp, reference.channels, row)
     return Path(out), reference
+
+
+def retarget_job(source: Path, target: Path, options: dict[str, Any]) -> dict[str, Any]:
+    """A batch job: ``options`` holds ``model``, ``topic`` and ``config`` (a RetargetConfig
+    as a dict); returns the reference's sample count."""
+    config = RetargetConfig(**options.get("config", {}))
+    _, reference = retarget_log(source, target, options.get("model", DEFAULT_MODEL), config,
+                                options.get("topic"))
+    return {"samples": len(reference.stamps_ns)}

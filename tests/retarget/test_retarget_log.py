@@ -64,3 +64,37 @@ def test_a_log_without_segments_is_refused(human_log, tmp_path):
     out, _ = retarget_log(log, tmp_path / "ref.mcap")
     with pytest.raises(LogFormatError, match="no topic /operator/segments"):
         read_human_log(out)
+
+
+def test_batch_retarget_then_batch_track_a_folder(tmp_path):
+    """`batch retarget` turns every human log of a folder into references (same layout),
+    `batch track` runs the IK over those; a re-run skips what is complete."""
+    from click.testing import CliRunner
+
+    from teleoplog_cli.main import cli
+
+    takes = tmp_path / "takes" / "raise"
+    takes.mkdir(parents=True)
+    for k in (1, 2):
+        write_segment_csv(takes / f"p{k}.csv", _motion())
+    humans = import_xsens([takes], tmp_path / "human")
+    runner = CliRunner()
+    result = runner.invoke(cli, ["batch", "retarget", str(tmp_path / "human"), "--out",
+                                 str(tmp_path / "ref"), "--workers", "2"])
+    assert result.exit_code == 0, result.output
+    assert "2 retargeted, 0 already complete, 0 failed" in result.output
+    references = sorted((tmp_path / "ref").rglob("*.mcap"))
+    assert [p.relative_to(tmp_path / "ref") for p in references] == \
+        [p.relative_to(tmp_path / "human") for p in sorted(humans)]
+    single = tmp_path / "single.mcap"
+    retarget_log(humans[0], single)
+    np.testing.assert_array_equal(LogReader(references[0]).columns(OPERATOR_REFERENCE).values,
+                                  LogReader(single).columns(OPERATOR_REFERENCE).values)
+    again = runner.invoke(cli, ["batch", "retarget", str(tmp_path / "human"), "--out",
+                                str(tmp_path / "ref")])
+    assert "0 retargeted, 2 already complete" in again.output
+    tracked = runner.invoke(cli, ["batch", "track", str(tmp_path / "ref"), "--out",
+                                  str(tmp_path / "track"), "--settle-ticks", "50"])
+    assert tracked.exit_code == 0, tracked.output
+    assert len(list((tmp_path / "track").rglob("*.mcap"))) == 2
+    assert "/robot/joint_states" in LogReader(next((tmp_path / "track").rglob("*.mcap"))).topics()

@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from teleoplog import strict_json
+from teleoplog_cli.commands.batch import batch, batch_options, run_batch
 from teleoplog_cli.options import output_file
 
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
@@ -15,18 +16,49 @@ _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_de
 _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 
 
+def _retarget_options(function):
+    """The options shared by `retarget` and `batch retarget`."""
+    options = [
+        _MODEL,
+        click.option("--topic", default=None,
+                     help="Segment topic (default: /operator/segments)."),
+        click.option("--hand-scale", type=click.FloatRange(min=0, min_open=True), default=0.4,
+                     show_default=True, help="Scaling of the hands' translations."),
+        click.option("--waist-scale", type=click.FloatRange(min=0, min_open=True),
+                     default=0.4, show_default=True,
+                     help="Scaling of the waist height's changes."),
+        click.option("--com-anchor", type=click.Choice(["initial", "absolute"]),
+                     default="initial", show_default=True,
+                     help="CoM rebuilt relative to the first sample, or absolute."),
+    ]
+    for option in reversed(options):
+        function = option(function)
+    return function
+
+
+def _track_options(function):
+    """The options shared by `track` and `batch track`."""
+    options = [
+        _MODEL,
+        click.option("--topic", default=None,
+                     help="ReferenceVector topic to track (default: /operator/reference)."),
+        click.option("--settle-ticks", type=click.IntRange(min=0), default=300,
+                     show_default=True,
+                     help="IK ticks bringing the home posture onto the first reference."),
+        click.option("--support", type=click.Choice(["com", "zmp"]), default="com",
+                     show_default=True,
+                     help="Balance rows: static CoM projection, or also the ZMP."),
+    ]
+    for option in reversed(options):
+        function = option(function)
+    return function
+
+
 @click.command()
 @click.argument("human_log", type=click.Path(path_type=Path))
 @click.option("--out", required=True, callback=output_file,
               help="Output MCAP: the references on /operator/reference.")
-@_MODEL
-@click.option("--topic", default=None, help="Segment topic (default: /operator/segments).")
-@click.option("--hand-scale", type=click.FloatRange(min=0, min_open=True), default=0.4,
-              show_default=True, help="Scaling of the hands' translations.")
-@click.option("--waist-scale", type=click.FloatRange(min=0, min_open=True), default=0.4,
-              show_default=True, help="Scaling of the waist height's changes.")
-@click.option("--com-anchor", type=click.Choice(["initial", "absolute"]), default="initial",
-              show_default=True, help="CoM rebuilt relative to the first sample, or absolute.")
+@_retarget_options
 @_JSON
 def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, hand_scale: float,
              waist_scale: float, com_anchor: str, as_json: bool) -> None:
@@ -52,13 +84,7 @@ def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, han
 @click.argument("reference_log", type=click.Path(path_type=Path))
 @click.option("--out", required=True, callback=output_file,
               help="Output MCAP: joint states, achieved references, IK status, frames.")
-@_MODEL
-@click.option("--topic", default=None,
-              help="ReferenceVector topic to track (default: /operator/reference).")
-@click.option("--settle-ticks", type=click.IntRange(min=0), default=300, show_default=True,
-              help="IK ticks bringing the home posture onto the first reference.")
-@click.option("--support", type=click.Choice(["com", "zmp"]), default="com", show_default=True,
-              help="Balance rows: static CoM projection, or also the ZMP.")
+@_track_options
 @_JSON
 def track(reference_log: Path, out: Path, model_name: str, topic: str | None,
           settle_ticks: int, support: str, as_json: bool) -> None:
@@ -76,5 +102,40 @@ def track(reference_log: Path, out: Path, model_name: str, topic: str | None,
                f"{summary['com_x_max_error_m'] * 1000:.3f} mm, feet drift <= "
                f"{summary['sole_max_drift_m'] * 1000:.3f} mm, {summary['relaxed_ticks']} "
                f"relaxed ticks")
+
+@batch.command(name="retarget")
+@batch_options
+@_retarget_options
+@click.pass_context
+def batch_retarget(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers: int,
+                   scheduler: str | None, force: bool, model_name: str, topic: str | None,
+                   hand_scale: float, waist_scale: float, com_anchor: str) -> None:
+    """Retarget every human log of PATHS into OUT (same layout); exit 1 if any failed."""
+    from teleoplog.retarget import RetargetConfig
+    from teleoplog.retarget.logs import retarget_job
+
+    config = RetargetConfig(hand_scale=hand_scale, waist_scale=waist_scale,
+                            com_anchor=com_anchor)
+    ctx.exit(run_batch("retarget", "retargeted", retarget_job, paths, out,
+                       {"model": model_name, "topic": topic, "config": config.to_dict()},
+                       workers, scheduler, force))
+
+
+@batch.command(name="track")
+@batch_options
+@_track_options
+@click.pass_context
+def batch_track(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers: int,
+                scheduler: str | None, force: bool, model_name: str, topic: str | None,
+                settle_ticks: int, support: str) -> None:
+    """Track every reference log of PATHS into OUT (same layout); exit 1 if any failed."""
+    from teleoplog.control import IKConfig
+    from teleoplog.control.track import track_job
+
+    config = IKConfig(support_method=support)
+    ctx.exit(run_batch("track", "tracked", track_job, paths, out,
+                       {"model": model_name, "topic": topic, "settle_ticks": settle_ticks,
+                        "config": config.to_dict()}, workers, scheduler, force))
+
 
 COMMANDS = [retarget, track]

@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
-import sys
 from pathlib import Path
 
 import click
 
 from teleoplog import strict_json
-from teleoplog.batch import check_workers, plan_jobs, run_jobs
-from teleoplog.data.demo_logs import find_logs
+from teleoplog.batch import check_workers
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
+from teleoplog_cli.commands.batch import batch, batch_options, run_batch
 from teleoplog_cli.options import output_file
+from teleoplog_cli.progress import new_bar, progress_bar
 
 
 def replay_options(function):
@@ -60,30 +59,6 @@ def replay_options(function):
     return function
 
 
-class _NoBar:
-    """Stands in for a progress bar when stderr is not a terminal (logs, pipes, tests)."""
-
-    length = 0
-    pos = 0
-
-    def update(self, steps: int) -> None:
-        self.pos += steps
-
-    def render_finish(self) -> None:
-        pass
-
-
-@contextlib.contextmanager
-def _progress(label: str, length: int):
-    """A progress bar on stderr only for a person at a terminal: a pipeline's stderr holds
-    nothing but errors and warnings, one line each."""
-    if sys.stderr.isatty():
-        with click.progressbar(length=length, label=label, file=sys.stderr) as bar:
-            yield bar
-    else:
-        yield _NoBar()
-
-
 def _config(options: dict, ctx: click.Context) -> ReplayConfig:
     delays_from = options.pop("delays_from")
     given = ctx.get_parameter_source("forward_delay") not in (
@@ -109,7 +84,7 @@ def replay(ctx: click.Context, log: Path, out: Path, as_json: bool, **options) -
     """Replay an operator LOG under a synthetic network, through predictor and IK."""
     model = options["model"]
     config = _config(options, ctx)
-    with _progress("replay", 1) as bar:
+    with progress_bar("replay", 1) as bar:
         def progress(done: int, total: int) -> None:
             bar.length = total
             bar.update(done - bar.pos)
@@ -156,19 +131,8 @@ def _operator_line(result) -> str:
             f"table_s2_vs_operator.json)")
 
 
-@click.group()
-def batch() -> None:
-    """Run a command over every log of folders, in parallel."""
-
-
 @batch.command(name="replay")
-@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True, help="Output folder.")
-@click.option("--workers", type=int, default=1, show_default=True,
-              help="Local worker processes.")
-@click.option("--scheduler", default=None,
-              help="A Dask scheduler address (needs the 'cluster' extra).")
-@click.option("--force", is_flag=True, help="Redo outputs that already exist.")
+@batch_options
 @replay_options
 @click.pass_context
 def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers: int,
@@ -178,28 +142,9 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
     config = _config(options, ctx)
     check_workers(workers)
     load_model(model, config.predictor)  # a bad model is one error, not one per job
-    sources = find_logs(paths)
-    jobs = plan_jobs(sources, list(paths), out,
-                     {"model": str(model) if model else None, "config": config.to_dict()})
-    failures = []
-    with _progress("batch replay", len(jobs)) as bar:
-        def on_result(result) -> None:
-            bar.update(1)
-            if result.status == "failed":
-                failures.append(result)
-
-        results = run_jobs(replay_job, jobs, workers=workers, scheduler=scheduler,
-                           force=force, on_result=on_result)
-    counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
-    for result in results:
-        fell = fall_warning(result.job.source, result.value) if result.value else None
-        if fell:
-            click.echo(f"teleoplog: warning: {fell}", err=True)
-    for result in failures:
-        click.echo(f"failed: {result.job.source}: {result.message}", err=True)
-    click.echo(f"{counts['done']} replayed, {counts['skipped']} already complete, "
-               f"{counts['failed']} failed")
-    ctx.exit(1 if failures else 0)
+    ctx.exit(run_batch("replay", "replayed", replay_job, paths, out,
+                       {"model": str(model) if model else None, "config": config.to_dict()},
+                       workers, scheduler, force, warning=fall_warning))
 
 
 @click.command()
@@ -220,8 +165,7 @@ def demo(out: Path, workers: int, seed: int) -> None:
             bar_holder["bar"].render_finish()
         click.echo(label, err=True)
         if total:
-            bar_holder["bar"] = (click.progressbar(length=total, file=sys.stderr)
-                                 if sys.stderr.isatty() else _NoBar())
+            bar_holder["bar"] = new_bar(total)
 
     def progress(_result) -> None:
         bar_holder["bar"].update(1)
@@ -237,4 +181,4 @@ def demo(out: Path, workers: int, seed: int) -> None:
     click.echo(f"open the Rerun recording of one motion: rerun {result.recording}")
 
 
-COMMANDS = [replay, batch, demo]
+COMMANDS = [replay, demo]

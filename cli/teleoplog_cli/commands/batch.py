@@ -1,0 +1,66 @@
+"""`teleoplog batch`: one command over every log of folders, on a process pool or Dask.
+
+The subcommands live beside their single-log commands (`batch replay` in replay.py,
+`batch retarget` and `batch track` in control.py) and share :func:`run_batch`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from teleoplog.batch import check_workers, plan_jobs, run_jobs
+from teleoplog.data.demo_logs import find_logs
+from teleoplog_cli.progress import progress_bar
+
+
+@click.group()
+def batch() -> None:
+    """Run a command over every log of folders, in parallel."""
+
+
+def batch_options(function):
+    """PATHS, --out, --workers, --scheduler and --force: what every batch command takes."""
+    options = [
+        click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path)),
+        click.option("--out", type=click.Path(path_type=Path), required=True,
+                     help="Output folder (the inputs' layout below their folders)."),
+        click.option("--workers", type=int, default=1, show_default=True,
+                     help="Local worker processes."),
+        click.option("--scheduler", default=None,
+                     help="A Dask scheduler address (needs the 'cluster' extra)."),
+        click.option("--force", is_flag=True, help="Redo outputs that already exist."),
+    ]
+    for option in reversed(options):
+        function = option(function)
+    return function
+
+
+def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], Any],
+              paths: tuple[Path, ...], out: Path, options: dict[str, Any], workers: int,
+              scheduler: str | None, force: bool,
+              warning: Callable[[Path, Any], str | None] | None = None) -> int:
+    """Run ``job`` over every log of ``paths`` into ``out``; print the failures (and each
+    result's ``warning``) and a count line; return the exit code (1 if any failed)."""
+    check_workers(workers)
+    jobs = plan_jobs(find_logs(paths), list(paths), out, options)
+    with progress_bar(f"batch {name}", len(jobs)) as bar:
+        results = run_jobs(job, jobs, workers=workers, scheduler=scheduler, force=force,
+                           on_result=lambda _result: bar.update(1))
+    for result in results:
+        message = warning(result.job.source, result.value) if warning and result.value else None
+        if message:
+            click.echo(f"teleoplog: warning: {message}", err=True)
+    failures = [r for r in results if r.status == "failed"]
+    for result in failures:
+        click.echo(f"failed: {result.job.source}: {result.message}", err=True)
+    counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped")}
+    click.echo(f"{counts['done']} {done}, {counts['skipped']} already complete, "
+               f"{len(failures)} failed")
+    return 1 if failures else 0
+
+
+COMMANDS = [batch]
