@@ -9,6 +9,7 @@ import click
 
 from teleoplog import strict_json
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
+from teleoplog_cli.progress import new_bar
 
 
 @click.command("eval")
@@ -95,8 +96,8 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
 
 
 class _Progress:
-    """Stage lines and a progress bar on stderr, only for a person at a terminal (off a
-    terminal stderr holds nothing but errors and warnings, as for `replay`)."""
+    """Stage lines on stderr (as `demo` prints them: a long evaluation says what it is
+    doing), a progress bar and the files written only for a person at a terminal."""
 
     def __init__(self) -> None:
         self.bar = None
@@ -113,9 +114,9 @@ class _Progress:
 
     def on_stage(self, label: str, total: int) -> None:
         self.finish()
-        self.echo(label)
-        if total and self.shown:
-            self.bar = click.progressbar(length=total, file=sys.stderr)
+        click.echo(label, err=True)
+        if total:
+            self.bar = new_bar(total)
 
     def tick(self) -> None:
         if self.bar is not None:
