@@ -2,9 +2,15 @@
 
 At every tick (Appendix IV-C to IV-G):
 
-1. each new observation (send stamp s, values y) is checked (finite, not a duplicate);
-   while no motion is in progress, the end-effector speed is thresholded to detect the
-   motion onset t0 (:mod:`teleoplog.promp.segmentation`);
+1. each new observation (send stamp s, values y) is checked (finite, not a duplicate) and
+   inserted, in send-stamp order (S8), into the recent observations, which give the
+   end-effector speed at each stamp as training does; while no motion is in progress, the
+   first stamp whose speed exceeds the threshold is the motion onset t0
+   (:mod:`teleoplog.promp.segmentation`). Under jitter most observations arrive out of
+   order, so the onset is often found after later ones: the motion then holds every
+   observation received from t0 on, and while recognising, an earlier onset revealed by
+   observations arriving late replaces it (S23's t* = s - t0 then means what it did in
+   training);
 2. once the first observations span ``recognition_window_ns`` after the onset, the task
    k_hat minimising the S17 distance is recognised, alpha is estimated (S18), the task's
    ProMPs are conditioned on those observations (S19-S22) and the reference starts to blend
@@ -33,7 +39,7 @@ recognition a pause does not end a motion that has moved (only a twitch's rest d
 
 from __future__ import annotations
 
-from collections import deque
+from bisect import bisect_left
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -53,7 +59,7 @@ from teleoplog.promp.anticipation import anticipation_time, phase_of, phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import ModulatedDistances, RunningDistances, TaskBank
-from teleoplog.promp.segmentation import speed_between
+from teleoplog.promp.segmentation import StampOrderedSpeeds
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_grid import TimeGridTable
 from teleoplog.promp.time_modulation import (
@@ -175,7 +181,9 @@ class PrescientPredictor:
         """Forget everything: back to idle, before the first observation."""
         self.filter.reset()
         self.mode = "idle"
-        self._recent: deque[tuple[int, np.ndarray]] = deque()
+        self._recent = StampOrderedSpeeds(self._groups, self._velocity_window)
+        self._idle_from_ns: int | None = None
+        """Onsets are looked for after this stamp (the newest when the last motion ended)."""
         self._motion: _Motion | None = None
         self._distances = RunningDistances(self._bank)
         self._blend: _Blend | None = None
@@ -198,6 +206,11 @@ class PrescientPredictor:
         return self.filter.counters
 
     @property
+    def onset_ns(self) -> int | None:
+        """The send stamp t0 of the motion in progress (S23's origin), None when idle."""
+        return None if self._motion is None else self._motion.onset_ns
+
+    @property
     def task(self) -> TaskModel | None:
         motion = self._motion
         if motion is None or motion.task_index is None:
@@ -212,39 +225,55 @@ class PrescientPredictor:
             accepted = self.filter.accept(observation)
             if accepted is not None:
                 self._last_arrival_ns = now_ns
-                self._observe(int(observation.send_ns), accepted[0], accepted[1])
+                self._observe(int(observation.send_ns), accepted[0])
         if self.filter.latest is None:
             return empty_output("idle", len(self.channels), tau_b_ns)
         self._update_mode(now_ns, tau_b_ns)
         return self._output(now_ns, tau_b_ns)
 
-    def _speed(self, stamp: int, values: np.ndarray) -> float:
-        """End-effector speed at the newest in-order observation (as in training)."""
-        recent = self._recent
-        recent.append((stamp, values))
-        window = self._velocity_window
-        while len(recent) > 2 and recent[1][0] <= stamp - window:
-            recent.popleft()
-        earlier_stamp, earlier_values = recent[0]
-        if earlier_stamp > stamp - window:
-            return 0.0
-        return speed_between(values, earlier_values, stamp - earlier_stamp, self._groups)
-
-    def _observe(self, stamp: int, values: np.ndarray, in_order: bool) -> None:
-        moving = in_order and self._speed(stamp, values) > self._speed_threshold
+    def _observe(self, stamp: int, values: np.ndarray) -> None:
+        """Take one observation (in any order, S8): the onset and rests from the speeds in
+        send-stamp order, then the motion's observations (S17-S23, S29's trigger)."""
+        threshold = self._speed_threshold
+        moving = [s for s, speed in self._recent.add(stamp, values) if speed > threshold]
         motion = self._motion
         if motion is None:
-            if not moving:
-                return
-            self._motion = motion = _Motion(
-                onset_ns=stamp, last_moving_ns=stamp,
-                modulated_distances=ModulatedDistances(self._bank, self._alpha_grid))
-            self._distances.reset()
-            self.mode = "recognising"
-        if stamp < motion.onset_ns:
+            if self._idle_from_ns is not None:
+                moving = [s for s in moving if s > self._idle_from_ns]
+            if moving:
+                self._start_motion(min(moving), max(moving))
             return
         if moving:
-            motion.last_moving_ns = stamp
+            motion.last_moving_ns = max(motion.last_moving_ns, max(moving))
+        if stamp < motion.onset_ns:
+            earlier = [s for s in moving if s < motion.onset_ns
+                       and (self._idle_from_ns is None or s > self._idle_from_ns)]
+            if earlier and self.mode == "recognising":
+                self._start_motion(min(earlier), motion.last_moving_ns, motion)
+            return
+        self._add_observation(motion, stamp, values)
+
+    def _start_motion(self, onset_ns: int, last_moving_ns: int,
+                      previous: _Motion | None = None) -> None:
+        """A motion from ``onset_ns``: the first stamp whose speed exceeds the threshold,
+        possibly found after later observations (the onset of training, S17). Its
+        observations are every one received from the onset on, in stamp order, and those
+        of ``previous`` (the same motion, whose onset was found later, still recognising)."""
+        motion = self._motion = _Motion(
+            onset_ns=onset_ns, last_moving_ns=last_moving_ns,
+            modulated_distances=ModulatedDistances(self._bank, self._alpha_grid))
+        self._distances.reset()
+        self.mode = "recognising"
+        stamps, values = self._recent.since(onset_ns)
+        if previous is not None:
+            held = bisect_left(stamps, previous.onset_ns)
+            stamps, values = stamps[:held] + previous.stamps, values[:held] + previous.values
+        for stamp, value in zip(stamps, values, strict=True):
+            self._add_observation(motion, stamp, value)
+
+    def _add_observation(self, motion: _Motion, stamp: int, values: np.ndarray) -> None:
+        """One observation of the motion (from its onset on): S17's running distances and,
+        once prescient, S19-S23 and S29's trigger."""
         motion.stamps.append(stamp)
         motion.values.append(values)
         since_onset = stamp - motion.onset_ns
@@ -370,6 +399,7 @@ class PrescientPredictor:
             >= self.config.min_motion_m
 
     def _end_motion(self) -> None:
+        self._idle_from_ns = self.filter.latest.send_ns
         self._motion = None
         self.mode = "idle"
 

@@ -7,11 +7,18 @@ take its norm, and call the motion started at the first sample where the fastest
 end-effector's speed exceeds the threshold. The same estimator serves offline (to cut the
 demonstrations, phase 0 = onset, phase 1 = end) and online (on the delayed observations),
 so that phase 0 means the same thing in learning and in prediction.
+
+Online the observations arrive out of order (the forward jitter, S8: the receiver re-orders
+them by their send stamps). :class:`StampOrderedSpeeds` keeps the recent observations sorted
+by stamp and gives the speed at each from the one a velocity window earlier, as
+:func:`backward_speeds` does on the whole recording: the onset found online is then the
+training onset, only found later (when the observations around it have arrived).
 """
 
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -105,3 +112,69 @@ def detect_motion(stamps_ns: np.ndarray, values: np.ndarray, channels: Sequence[
     if len(moving) == 0:
         return None
     return int(moving[0]), int(moving[-1])
+
+
+RECENT_SPAN_NS = 1_000_000_000
+"""How far (in send time) behind the newest observation :class:`StampOrderedSpeeds` keeps
+observations: 1 s, several times the spread of the paper's forward jitter (std 100 ms)."""
+
+
+class StampOrderedSpeeds:
+    """The observations received so far within ``span_ns`` of the newest, in send-stamp
+    order (S8), with the end-effector speed at each: from the latest observation at least
+    ``window_ns`` earlier, as :func:`backward_speeds` on the whole stream (0 if none).
+
+    An observation received late can be the earlier sample of observations already held,
+    whose speeds are then computed again (with a smaller, correct window). Each
+    :meth:`add` is a sorted insert into a buffer of about ``(span + window) x rate``
+    observations plus those few recomputations; nothing is re-sorted.
+    """
+
+    def __init__(self, groups: Sequence[np.ndarray], window_ns: int,
+                 span_ns: int = RECENT_SPAN_NS) -> None:
+        self.groups = list(groups)
+        self.window_ns = int(window_ns)
+        self.span_ns = int(span_ns)
+        self.reset()
+
+    def reset(self) -> None:
+        self.stamps: list[int] = []
+        self.values: list[np.ndarray] = []
+        self.speeds: list[float] = []
+
+    def add(self, stamp: int, values: np.ndarray) -> list[tuple[int, float]]:
+        """Insert an observation (a stamp not held yet); return (stamp, speed) of every
+        observation whose speed was (re)computed: the new one, and the later ones whose
+        earlier sample it now is. An observation more than ``span_ns`` older than the newest
+        is not kept (and nothing is returned)."""
+        stamps = self.stamps
+        if stamps and stamp < stamps[-1] - self.span_ns:
+            return []
+        window = self.window_ns
+        i = bisect_left(stamps, stamp)
+        stamps.insert(i, stamp)
+        self.values.insert(i, values)
+        self.speeds.insert(i, 0.0)
+        j = bisect_right(stamps, stamp - window) - 1
+        if j >= 0:
+            self.speeds[i] = speed_between(values, self.values[j], stamp - stamps[j], self.groups)
+        changed = [(stamp, self.speeds[i])]
+        # Later observations k with stamp <= t_k - window < the next stamp: their earlier
+        # sample was older than this one.
+        following = stamps[i + 1] if i + 1 < len(stamps) else None
+        first = bisect_left(stamps, stamp + window, lo=i + 1)
+        last = len(stamps) if following is None else bisect_left(stamps, following + window,
+                                                                   lo=first)
+        for k in range(first, last):
+            speed = speed_between(self.values[k], values, stamps[k] - stamp, self.groups)
+            self.speeds[k] = speed
+            changed.append((stamps[k], speed))
+        cut = bisect_left(stamps, stamps[-1] - self.span_ns - window)
+        if cut > 0:
+            del stamps[:cut], self.values[:cut], self.speeds[:cut]
+        return changed
+
+    def since(self, stamp: int) -> tuple[list[int], list[np.ndarray]]:
+        """The stamps and values held from ``stamp`` on, in stamp order."""
+        i = bisect_left(self.stamps, stamp)
+        return self.stamps[i:], self.values[i:]

@@ -119,19 +119,33 @@ class ReplayResult:
 
 
 def replay(predictor, demo: Demonstration, tau_f_ns: int, tau_b_ns: int,
-           extra_s: float = 1.0, drop: set[int] | None = None) -> ReplayResult:
-    """Drive ``predictor`` at 100 Hz: sample k sent at its stamp arrives tau_f later."""
+           extra_s: float = 1.0, drop: set[int] | None = None,
+           jitter: tuple[np.random.Generator, int] | None = None,
+           on_tick=None) -> ReplayResult:
+    """Drive ``predictor`` at 100 Hz: sample k sent at its stamp arrives tau_f later, or
+    tau_f + N(0, std) later with ``jitter = (rng, std_ns)`` (then mostly out of order; a
+    tick hands over its arrivals in stamp order, as the receiver, S8). ``on_tick(now,
+    output)`` is called after every tick."""
     predictor.reset()
     receive = demo.stamps_ns + tau_f_ns
-    ticks = np.arange(demo.stamps_ns[0], receive[-1] + int(extra_s * NS_PER_S), TICK_NS)
+    if jitter is not None:
+        rng, std_ns = jitter
+        receive = receive + np.round(rng.normal(0.0, std_ns, len(receive))).astype(np.int64)
+    # Arrivals by tick; within a tick, in stamp order.
+    arrival_tick = -(-(receive - demo.stamps_ns[0]) // TICK_NS)
+    order = np.lexsort((demo.stamps_ns, arrival_tick))
+    ticks = np.arange(demo.stamps_ns[0], receive.max() + int(extra_s * NS_PER_S), TICK_NS)
     outputs = []
     k = 0
     for now in ticks:
         new = []
-        while k < len(receive) and receive[k] <= now:
-            if drop is None or k not in drop:
-                new.append(Observation(int(demo.stamps_ns[k]), int(receive[k]),
-                                       demo.values[k]))
+        while k < len(order) and receive[order[k]] <= now:
+            i = int(order[k])
+            if drop is None or i not in drop:
+                new.append(Observation(int(demo.stamps_ns[i]), int(receive[i]), demo.values[i]))
             k += 1
-        outputs.append(predictor.step(int(now), new, tau_b_ns))
+        output = predictor.step(int(now), new, tau_b_ns)
+        outputs.append(output)
+        if on_tick is not None:
+            on_tick(int(now), output)
     return ReplayResult(ticks_ns=ticks, outputs=outputs)

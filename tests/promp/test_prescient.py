@@ -6,6 +6,7 @@ from synthetic_promp import CHANNELS, UNSEEN_TASK, replay, synth_motion
 
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import MODES, Observation, PredictorConfig, make_predictor
+from teleoplog.promp import detect_motion
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 TAU = NS_PER_S // 2
@@ -152,3 +153,27 @@ def test_consecutive_motions_are_each_recognised(trained_model, test_motions):
     recognised = [t for i, t in enumerate(tasks) if t and (i == 0 or tasks[i - 1] != t)]
     assert recognised == [first.demo.task, second.demo.task]
     assert [o.mode for o in outputs].count("fallback") == 0
+
+
+def test_the_online_onset_under_reordering_is_the_training_onset(trained_model, test_motions):
+    """Under the paper's forward jitter (tau_f ~ N(750 ms, 100 ms), packets 10 ms apart:
+    most observations arrive out of order) the onset t0 from which S23 measures t* is the
+    one training's segmentation finds on the whole motion: the speeds are taken in
+    send-stamp order (S8), from every observation received."""
+    predictor = make_predictor("promp", trained_model)
+    rng = np.random.default_rng(8)
+    for motion in test_motions[::2]:
+        demo = motion.demo
+        onset, _ = detect_motion(demo.stamps_ns, demo.values, demo.channels,
+                                 trained_model.segmentation)
+        at_recognition = []
+
+        def record(now_ns, output, seen=at_recognition):
+            if output.mode == "prescient" and not seen:
+                seen.append(predictor.onset_ns)
+
+        replay(predictor, demo, 750 * NS_PER_S // 1000, TAU, jitter=(rng, NS_PER_S // 10),
+               on_tick=record)
+        assert predictor.counters.out_of_order > len(demo.stamps_ns) // 2
+        assert at_recognition, "the motion was not recognised"
+        assert abs(at_recognition[0] - int(demo.stamps_ns[onset])) <= 2 * TICK_NS
