@@ -111,11 +111,13 @@ def synth_dataset(rng: np.random.Generator, per_task: int = 6, **kwargs) -> list
 class ReplayResult:
     ticks_ns: np.ndarray
     outputs: list
+    receive_ns: np.ndarray | None = None
+    """When each sample arrived."""
 
     def started(self) -> ReplayResult:
         """The ticks from the first one with a reference on."""
         first = next(i for i, o in enumerate(self.outputs) if o.reference is not None)
-        return ReplayResult(self.ticks_ns[first:], self.outputs[first:])
+        return ReplayResult(self.ticks_ns[first:], self.outputs[first:], self.receive_ns)
 
 
 def replay(predictor, demo: Demonstration, tau_f_ns: int, tau_b_ns: int,
@@ -148,4 +150,4 @@ def replay(predictor, demo: Demonstration, tau_f_ns: int, tau_b_ns: int,
         outputs.append(output)
         if on_tick is not None:
             on_tick(int(now), output)
-    return ReplayResult(ticks_ns=ticks, outputs=outputs)
+    return ReplayResult(ticks_ns=ticks, outputs=outputs, receive_ns=receive)

@@ -7,6 +7,7 @@ from synthetic_promp import CHANNELS, UNSEEN_TASK, replay, synth_motion
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import MODES, Observation, PredictorConfig, make_predictor
 from teleoplog.promp import detect_motion
+from teleoplog.promp.recognition import TaskBank
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 TAU = NS_PER_S // 2
@@ -159,8 +160,10 @@ def test_the_online_onset_under_reordering_is_the_training_onset(trained_model, 
     """Under the paper's forward jitter (tau_f ~ N(750 ms, 100 ms), packets 10 ms apart:
     most observations arrive out of order) the onset t0 from which S23 measures t* is the
     one training's segmentation finds on the whole motion: the speeds are taken in
-    send-stamp order (S8), from every observation received."""
+    send-stamp order (S8), from every observation received. S17 is then taken on every
+    observation received from t0 on, those received before the onset was found included."""
     predictor = make_predictor("promp", trained_model)
+    bank = TaskBank(trained_model)
     rng = np.random.default_rng(8)
     for motion in test_motions[::2]:
         demo = motion.demo
@@ -170,10 +173,16 @@ def test_the_online_onset_under_reordering_is_the_training_onset(trained_model, 
 
         def record(now_ns, output, seen=at_recognition):
             if output.mode == "prescient" and not seen:
-                seen.append(predictor.onset_ns)
+                seen.append((now_ns, predictor.onset_ns, output.task_distances))
 
-        replay(predictor, demo, 750 * NS_PER_S // 1000, TAU, jitter=(rng, NS_PER_S // 10),
-               on_tick=record)
+        result = replay(predictor, demo, 750 * NS_PER_S // 1000, TAU,
+                        jitter=(rng, NS_PER_S // 10), on_tick=record)
         assert predictor.counters.out_of_order > len(demo.stamps_ns) // 2
         assert at_recognition, "the motion was not recognised"
-        assert abs(at_recognition[0] - int(demo.stamps_ns[onset])) <= 2 * TICK_NS
+        now_ns, onset_ns, distances = at_recognition[0]
+        assert abs(onset_ns - int(demo.stamps_ns[onset])) <= 2 * TICK_NS
+        seen = (result.receive_ns <= now_ns) & (demo.stamps_ns >= onset_ns)
+        expected = bank.distances((demo.stamps_ns[seen] - onset_ns) / NS_PER_S,
+                                  demo.values[seen])
+        np.testing.assert_allclose([distances[name] for name in bank.names], expected,
+                                   rtol=1e-9)
