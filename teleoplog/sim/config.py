@@ -46,7 +46,8 @@ class SimConfig:
 
     ``settle_time_s``: physics time the robot stands in its initial posture at reset.
     The robot is *fallen* (and stays so) once its base is more than
-    ``fall_height_drop_m`` below its settled height, or neither foot has pressed the
+    ``fall_height_drop_m`` below where its joints would hold it standing flat on a sole
+    (a tilt of the whole robot, not a crouch), or neither foot has pressed the
     floor with more than ``contact_force_threshold_n`` for ``contact_loss_s``, or a body
     part other than the feet touches the floor.
     ``cache_dir``: where to keep the compiled model (``.mjb``) between processes; None

@@ -52,7 +52,7 @@ class RobotSimulator:
         }
         self._cameras: CameraRig | None = None
         self._time_ns = 0
-        self._settled_base_height = 0.0
+        self._settled_sole_height = 0.0
         self._no_contact_ns = 0
         self._fallen = False
         self._state: RobotState | None = None
@@ -89,7 +89,8 @@ class RobotSimulator:
         mujoco.mj_forward(model, data)
         data.time = 0.0
         self._time_ns = int(time_ns)
-        self._settled_base_height = float(data.qpos[robot.base_qpos + 2])
+        self._settled_sole_height = float(np.mean(
+            [data.site_xpos[robot.sole_site[side]][2] for side in _FEET]))
         self._no_contact_ns = 0
         self._fallen = False
         state = self._measure()
@@ -202,18 +203,38 @@ class RobotSimulator:
             forces[side] += force if contact.geom1 == floor else -force
         return forces, other_contact
 
+    def height_below_standing(self) -> float:
+        """How far (m) the base is below where its joints would hold it, standing on a sole.
+
+        For each sole: the base's height in that sole's frame, plus the height the soles
+        had when settled, is where the base would be with that sole flat on the floor;
+        the smaller shortfall of the two soles is returned. It is ~0 while either foot
+        stands flat, however deep the robot crouches (the joints lower the base, not a
+        fall), and grows as the whole robot tips over its feet (about 0.2 m at ~60 deg
+        for the home posture).
+        """
+        data, robot = self.data, self.robot
+        base_position = data.qpos[robot.base_qpos:robot.base_qpos + 3]
+        shortfalls = []
+        for side in _FEET:
+            site = robot.sole_site[side]
+            sole_rotation = data.site_xmat[site].reshape(3, 3)
+            base_in_sole = sole_rotation.T @ (base_position - data.site_xpos[site])
+            standing_height = self._settled_sole_height + base_in_sole[2]
+            shortfalls.append(standing_height - float(base_position[2]))
+        return min(shortfalls)
+
     def _measure(self, elapsed_ns: int = 0) -> RobotState:
         data, robot, config = self.data, self.robot, self.config
         forces, other_contact = self._foot_forces()
         base = robot.base_qpos
-        base_height = float(data.qpos[base + 2])
         threshold = config.contact_force_threshold_n
         if max(forces[s][2] for s in _FEET) > threshold:
             self._no_contact_ns = 0
         else:
             self._no_contact_ns += elapsed_ns
         if (other_contact
-                or base_height < self._settled_base_height - config.fall_height_drop_m
+                or self.height_below_standing() > config.fall_height_drop_m
                 or self._no_contact_ns > round(config.contact_loss_s * NS_PER_S)):
             self._fallen = True
         q = data.qpos[robot.joint_qpos].copy()

@@ -153,6 +153,69 @@ def test_a_violent_motion_makes_the_robot_fall_and_it_stays_fallen(simulator):
     assert simulator.last_state.base_position[2] < 0.4
 
 
+CROUCH = {f"{side}_{joint}": value for side in "lr"
+          for joint, value in (("hip_pitch", 1.6), ("knee", -2.1), ("ankle_pitch", -0.6))}
+CROUCH["torso_pitch"] = 0.6
+"""A deep crouch, leaning forward so that the CoM stays over the feet (base ~0.25 m lower)."""
+
+
+def test_a_deep_crouch_on_flat_feet_is_not_a_fall(simulator):
+    start = simulator.last_state.base_position[2]
+    _, positions = minimum_jerk_waypoints([HOME_JOINTS, HOME_JOINTS | CROUCH], [1.5],
+                                          hold_s=1.0)
+    for p in positions:
+        state = simulator.step(p, CONTROLLED_JOINTS)
+    # Lower than the fall threshold below the standing height, by bending the joints...
+    assert start - state.base_position[2] > simulator.config.fall_height_drop_m
+    # ...while really standing: both soles flat on the floor carrying the weight, no other
+    # contact, the CoM over the feet.
+    left, right = state.foot_normal_forces
+    assert left + right == pytest.approx(_weight(simulator), rel=0.02)
+    assert min(left, right) > 0.3 * _weight(simulator)
+    frames = dict(zip(state.frame_names, state.frame_poses, strict=True))
+    for side in ("l", "r"):
+        sole = frames[f"{side}_sole"]
+        assert abs(sole[2]) < 0.001
+        np.testing.assert_allclose(sole[3:], [0, 0, 0, 1], atol=0.01)
+    assert not simulator._foot_forces()[1]
+    low, high = _support_x_range(simulator)
+    assert low + 0.02 < state.com[0] < high
+    assert not state.fallen
+    assert simulator.height_below_standing() < 0.005
+
+
+def _tip_over_left_sole_edge(sim: RobotSimulator, angle: float) -> None:
+    """Rotate the whole robot rigidly by ``angle`` outward (toward +y) about the left
+    sole's outer edge on the floor, as a robot toppling over its left foot does."""
+    model, data, robot = sim.model, sim.data, sim.robot
+    half_width = model.geom_size[robot.foot_geom["left"]][1]
+    pivot = data.site_xpos[robot.sole_site["left"]] + np.array([0.0, half_width, 0.0])
+    rotation = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(rotation, np.array([-1.0, 0.0, 0.0]), angle)
+    base = robot.base_qpos
+    offset = np.zeros(3)
+    mujoco.mju_rotVecQuat(offset, data.qpos[base:base + 3] - pivot, rotation)
+    data.qpos[base:base + 3] = pivot + offset
+    quat = np.zeros(4)
+    mujoco.mju_mulQuat(quat, rotation, data.qpos[base + 3:base + 7].copy())
+    data.qpos[base + 3:base + 7] = quat
+    mujoco.mj_kinematics(model, data)
+
+
+@pytest.mark.parametrize("crouched", [False, True])
+def test_height_below_standing_grows_as_the_robot_tips_over_whatever_its_posture(crouched):
+    sim = RobotSimulator()
+    sim.reset(CROUCH if crouched else None)
+    assert abs(sim.height_below_standing()) < 0.002
+    shortfalls = []
+    for degrees in (20, 45, 70, 90):
+        sim.reset(CROUCH if crouched else None)
+        _tip_over_left_sole_edge(sim, np.radians(degrees))
+        shortfalls.append(sim.height_below_standing())
+    assert np.all(np.diff(shortfalls) > 0)
+    assert shortfalls[-1] > sim.config.fall_height_drop_m  # lying on its side
+
+
 def test_reset_from_a_given_posture():
     sim = RobotSimulator()
     state = sim.reset({"torso_yaw": 0.4, "r_shoulder_roll": 1.0}, time_ns=123)
