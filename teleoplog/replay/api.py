@@ -148,13 +148,15 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
         _check_ik_channels(channels, "the model" if model is not None else str(source))
     predictor_config = PredictorConfig(**config.predictor_options)
     predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
-    robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model)
+    robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model,
+                            reference_lowpass_s=config.reference_lowpass_s)
     result = run_replay(stream, predictor, robot, config, progress)
     if config.ik and config.undelayed_pass:
         result.undelayed_ns, result.undelayed = cached_undelayed_trajectory(
-            result.ideal, (config.robot_side, config.robot_model),
+            result.ideal, (config.robot_side, config.robot_model, config.reference_lowpass_s),
             lambda: make_robot_side(config.robot_side, config.ik, channels,
-                                    config.robot_model, cameras=False),
+                                    config.robot_model, cameras=False,
+                                    reference_lowpass_s=config.reference_lowpass_s),
             config.tick_ns)
     summary = summarize_result(result)
     if out is not None:

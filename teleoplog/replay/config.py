@@ -43,6 +43,9 @@ class ReplayConfig:
     """With the IK, also drive the robot side with the operator's stream and no network
     (Table S2's non-delayed trajectory, ``/robot/undelayed``; one more IK step per tick).
     Without it, ``feedback_rms`` is against the operator's stream."""
+    reference_lowpass_s: float = 0.0
+    """> 0: the robot side's references pass a first-order low-pass of this time constant
+    (the replay's and the non-delayed pass's alike; 0: none, as in the paper)."""
     controller_rate_hz: float = 50.0
     """The compensation sends references to the controller at 50 Hz (Appendix III-A)."""
     tick_rate_hz: float = 100.0
@@ -61,7 +64,7 @@ class ReplayConfig:
                               f"(choose from {', '.join(ROBOT_SIDES)})")
         if self.robot_side == "simulated" and not self.ik:
             raise ConfigError("the simulated robot side needs the IK (drop --no-ik)")
-        for name in ("backward_delay_s", "jitter_buffer_s", "tail_s"):
+        for name in ("backward_delay_s", "jitter_buffer_s", "tail_s", "reference_lowpass_s"):
             value = getattr(self, name)
             if not (value >= 0 and value < 3600):
                 raise ConfigError(f"{name.replace('_s', '').replace('_', ' ')} must be "

@@ -228,11 +228,47 @@ class SimulatedRobot(KinematicRobot):
         return self.step(reference, dt).achieved
 
 
+class LowPassedReferences:
+    """A robot side whose references pass a causal first-order low-pass first.
+
+    Under forward jitter the latest received sample (S8) is a staircase: it is held for
+    several ticks, then jumps when a late packet lands. The IK's feed-forward (the
+    references' backward difference) and its near dead-beat gains turn each jump into a
+    one-tick joint velocity spike, which a kinematic robot follows but a simulated one
+    cannot (docs/simulation.md: it hops, and can fall). ``y_k = y_(k-1) + a (r_k -
+    y_(k-1))``, a = dt / (time_constant + dt), starting on the first reference.
+    """
+
+    def __init__(self, robot, time_constant_s: float) -> None:
+        self.robot = robot
+        self.channels = robot.channels
+        self.time_constant_s = time_constant_s
+        self._filtered: np.ndarray | None = None
+
+    def reset(self, initial_reference: np.ndarray) -> RobotTick:  # noqa: D102
+        self._filtered = np.array(initial_reference, dtype=np.float64)
+        return self.robot.reset(initial_reference)
+
+    def _filter(self, reference: np.ndarray, dt: float) -> np.ndarray:
+        gain = dt / (self.time_constant_s + dt)
+        self._filtered += gain * (np.asarray(reference, dtype=np.float64) - self._filtered)
+        return self._filtered.copy()
+
+    def step(self, reference: np.ndarray, dt: float) -> RobotTick:  # noqa: D102
+        return self.robot.step(self._filter(reference, dt), dt)
+
+    def step_achieved(self, reference: np.ndarray, dt: float) -> np.ndarray:  # noqa: D102
+        return self.robot.step_achieved(self._filter(reference, dt), dt)
+
+
 def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str,
-                    cameras: bool = True):
-    """The robot side named by a replay configuration (``cameras``: the simulated one's)."""
+                    cameras: bool = True, reference_lowpass_s: float = 0.0):
+    """The robot side named by a replay configuration (``cameras``: the simulated one's;
+    ``reference_lowpass_s`` > 0: its references low-passed first, :class:`LowPassedReferences`)."""
     if not ik:
-        return ReferenceRobot(channels)
-    if kind == "simulated":
-        return SimulatedRobot(channels, model_name, cameras)
-    return KinematicRobot(channels, model_name)
+        robot = ReferenceRobot(channels)
+    elif kind == "simulated":
+        robot = SimulatedRobot(channels, model_name, cameras)
+    else:
+        robot = KinematicRobot(channels, model_name)
+    return LowPassedReferences(robot, reference_lowpass_s) if reference_lowpass_s > 0 else robot

@@ -121,6 +121,8 @@ CASES: list[tuple[str, list[str], str]] = [
     # replay: the model
     ("replay-model-channels-mismatch", ["replay", "{log:other_channels}", *REPLAY],
      "model's channels are not in the log"),
+    ("replay-negative-reference-lowpass", ["replay", "{log:good}", *REPLAY,
+                                           "--reference-lowpass", "-0.1"], "reference lowpass"),
     ("replay-ik-model-without-ik-channels", ["replay", "{log:good}", "--model",
                                              "{model:hands_only}", "--out", "OUT"],
      "replay with --no-ik"),

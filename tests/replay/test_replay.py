@@ -316,3 +316,33 @@ def test_a_model_file_is_read_once_per_version(tmp_path, sample_model):
     assert load_model(copy, "promp") is not first
     with pytest.raises(ModelError, match="not found"):
         load_model(tmp_path / "missing.npz", "promp")
+
+
+def test_reference_lowpass_filters_what_the_robot_side_gets(test_log):
+    """--reference-lowpass: the robot side achieves the first-order low-pass of the
+    controller's references (y_k = y_(k-1) + a (r_k - y_(k-1)), a = dt / (tau + dt))."""
+    tau, dt = 0.1, 0.01
+    result, _ = replay_log(test_log, None, None, ReplayConfig(
+        predictor="delayed", ik=False, reference_lowpass_s=tau))
+    reference, achieved = result.ticks.reference, result.ticks.achieved
+    expected = np.empty_like(reference)
+    filtered = result.ideal.values[0].copy()  # the robot side starts on the first sample
+    for k, row in enumerate(reference):
+        filtered = filtered + dt / (tau + dt) * (row - filtered)
+        expected[k] = filtered
+    np.testing.assert_allclose(achieved, expected, rtol=0, atol=1e-12)
+    assert np.abs(achieved - reference).max() > 1e-3  # it does filter
+    unfiltered, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed",
+                                                                  ik=False))
+    np.testing.assert_array_equal(unfiltered.ticks.achieved, unfiltered.ticks.reference)
+
+
+def test_the_non_delayed_pass_goes_through_the_same_lowpass(test_log):
+    """Table S2's non-delayed trajectory is the same robot side without the network: with
+    --reference-lowpass its references are low-passed too (and cached apart)."""
+    plain, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed"))
+    smooth, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed",
+                                                              reference_lowpass_s=0.2))
+    assert plain.undelayed is not None and smooth.undelayed is not None
+    lag = np.abs(smooth.undelayed - plain.undelayed).max(axis=0)
+    assert lag.max() > 1e-3  # the filtered robot lags the unfiltered one

@@ -52,6 +52,11 @@ def replay_options(function):
                           "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
+        click.option("--reference-lowpass", "reference_lowpass_s", type=float, default=0.0,
+                     show_default=True,
+                     help="Low-pass the robot side's references with this time constant "
+                          "(s): smooths the staircase a jittery network makes, which a "
+                          "simulated robot cannot follow (docs/simulation.md); 0: none."),
         click.option("--seed", type=int, default=0, show_default=True),
     ]
     for option in reversed(options):
