@@ -25,6 +25,7 @@ writes a ``recorder`` metadata record with the counts and renames the file into 
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import socket
 import threading
@@ -115,6 +116,42 @@ def check_recording_target(out: Path) -> None:
                           f"replace it")
 
 
+class RecordingLock:
+    """An exclusive lock on an output path for as long as a recorder records to it.
+
+    A live recording cannot be made again, so no other recorder may write to the same
+    file meanwhile, even told to replace it (``--force``): it would truncate the
+    ``.partial`` file the running one is writing. The lock is ``flock`` on a hidden
+    ``.NAME.lock`` beside the output, released (and the file removed) on release or when
+    the process ends however it ends.
+    """
+
+    def __init__(self, out: Path) -> None:
+        import fcntl
+
+        self.path = out.with_name(f".{out.name}.lock")
+        try:
+            self._fd: int | None = os.open(self.path, os.O_CREAT | os.O_RDWR, 0o666)
+        except OSError as error:
+            raise ConfigError(f"cannot write beside {out}: {error.strerror or error}") from None
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(self._fd)
+            self._fd = None
+            raise ConfigError(f"{out} is being recorded by another running recorder; give "
+                              "another --out") from None
+
+    def release(self) -> None:
+        """Remove the lock file and release the lock (idempotent)."""
+        if self._fd is None:
+            return
+        with contextlib.suppress(OSError):
+            os.unlink(self.path)
+        os.close(self._fd)
+        self._fd = None
+
+
 class UdpRecorder:
     """Listen on ``host:port`` (port 0: a free port, see :attr:`address`) and record to ``out``."""
 
@@ -130,8 +167,15 @@ class UdpRecorder:
         if max_unnamed < 0:
             raise ConfigError("max_unnamed cannot be negative")
         self.out = Path(out)
-        if not overwrite:
-            check_recording_target(self.out)
+        if self.out.is_dir():
+            raise ConfigError(f"the output {self.out} is a folder; give a file name")
+        self._lock = RecordingLock(self.out)  # even with overwrite: never a live recording's
+        try:
+            if not overwrite:
+                check_recording_target(self.out)
+        except ConfigError:
+            self._lock.release()
+            raise
         self.topic = topic
         self.flush_interval_s = flush_interval_s
         self.chunk_size = chunk_size
@@ -142,6 +186,7 @@ class UdpRecorder:
             self._sock.bind((host, port))
         except OSError as error:
             self._sock.close()
+            self._lock.release()
             raise ConfigError(f"cannot listen on {host}:{port}: "
                               f"{error.strerror or error}") from None
         self._sock.settimeout(POLL_INTERVAL_S)
@@ -160,8 +205,9 @@ class UdpRecorder:
         self._stop.set()
 
     def close(self) -> None:
-        """Release the socket."""
+        """Release the socket and the output's lock."""
         self._sock.close()
+        self._lock.release()
 
     def __enter__(self) -> UdpRecorder:
         return self

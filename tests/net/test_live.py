@@ -276,3 +276,20 @@ def test_datagrams_queued_before_the_recorder_runs_keep_their_arrival_stamps(tmp
     packets = read_packets(out)
     assert packets.seq.tolist() == [0, 1, 2, 3]
     assert packets.receive_ns[0] - sent_first_ns < 100 * MS  # not the 300 ms it waited
+
+
+def test_a_running_recording_is_never_replaced_even_with_force(tmp_path):
+    """A second recorder on the output of a running one is refused, --force or not (it
+    would truncate the .partial being written); once the first is closed, --force works."""
+    out = tmp_path / "live.mcap"
+    first = Recording(out)
+    with pytest.raises(ConfigError, match="being recorded by another running recorder"):
+        UdpRecorder(out, overwrite=True)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.sendto(encode_hello(0, 0, NAMES), first.address)
+        for k in range(3):
+            sock.sendto(encode_data(k, k * 10 * MS, np.zeros(3)), first.address)
+    first.finish(3)
+    assert read_packets(out).seq.tolist() == [0, 1, 2]
+    assert not list(tmp_path.glob(".*.lock"))
+    UdpRecorder(out, overwrite=True).close()
