@@ -175,8 +175,9 @@ def test_a_live_recording_imports_as_the_operator_stream_it_received(lossy_trace
     """`import received`: one sample per packet that arrived (duplicates once), the
     operator's values at its send stamps, the losses as gaps; it then replays."""
     path, report = lossy_trace
-    result = CliRunner().invoke(cli, ["import", "received", str(path), "--out",
-                                      str(tmp_path), "--task", "pick"])
+    with pytest.warns(UserWarning, match="sent at 2000 Hz, not the 100 Hz"):  # 20x faster
+        result = CliRunner().invoke(cli, ["import", "received", str(path), "--out",
+                                          str(tmp_path), "--task", "pick"])
     assert result.exit_code == 0, result.output
     [imported] = sorted(tmp_path.rglob("*.mcap"))
     stream = read_operator_stream(imported)
@@ -198,4 +199,20 @@ def test_importing_what_is_not_a_live_recording_is_one_error(tmp_path, test_log)
                                       str(tmp_path / "out")])
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert "no topic '/robot/received'" in result.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_recording_of_two_streams_is_refused_not_merged(tmp_path):
+    """A streamer restarted into one recording sends seq 0, 1, ... again with other stamps
+    and values: those are not duplicates, and the import refuses the recording."""
+    path = tmp_path / "two.mcap"
+    with LogWriter(path) as writer:
+        for start, offset in ((0, 0.0), (10_000_000_000, 1.0)):
+            for seq in range(5):
+                send = start + seq * 10_000_000
+                writer.write_packet(tp.RECEIVED_PACKETS, seq, send, send + 5_000_000,
+                                    ("x", "y"), [seq + offset, 0.0])
+    result = CliRunner().invoke(cli, ["import", "received", str(path), "--out",
+                                      str(tmp_path / "out")])
+    assert result.exit_code == 2 and "holds more than one stream" in result.output
     assert not (tmp_path / "out").exists()

@@ -12,6 +12,7 @@ once the recording lost any).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -22,10 +23,18 @@ from teleoplog.data.importers.layout import check_split, log_path, number_within
 from teleoplog.errors import ImportFormatError
 from teleoplog.net.logs import read_packets
 from teleoplog.provenance import provenance
+from teleoplog.timebase import NS_PER_S, TICK_NS
+
+NOMINAL_RATE_HZ = 1e9 / TICK_NS
+"""The operator stream's rate (one sample per 100 Hz tick, Appendix III)."""
+
+
+class ReceivedRateWarning(UserWarning):
+    """A recording's packets were not sent at the operator stream's nominal rate."""
 
 
 def received_stream(path: Path, topic: str | None = None
-                    ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], dict[str, int]]:
+                    ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], dict[str, float]]:
     """(send stamps [n], values [n, C], channel names, counts) of a recording's packets:
     one row per sequence number received, in sequence order."""
     table = read_packets(path, topic)
@@ -35,16 +44,31 @@ def received_stream(path: Path, topic: str | None = None
     if not table.names or len(table.names) != table.values.shape[1]:
         raise ImportFormatError(f"{path}: the packets do not name their {table.values.shape[1]} "
                                 "values")
-    seq, first = np.unique(table.seq, return_index=True)  # sorted; the first arrival of each
-    stamps = table.send_ns[first]
+    seq, first, which = np.unique(table.seq, return_index=True, return_inverse=True)
+    stamps = table.send_ns[first]  # sorted by seq; the first arrival of each
+    copies = table.values[first][which]
+    same = (table.values == copies) | (np.isnan(table.values) & np.isnan(copies))
+    again = np.flatnonzero((table.send_ns != stamps[which]) | ~same.all(axis=1))
+    if again.size:  # a repeated seq that is not a copy: the streamer was restarted
+        k = int(again[0])
+        raise ImportFormatError(f"{path} holds more than one stream: packet {table.seq[k]} "
+                                "arrived with two different send stamps or values (was the "
+                                "streamer restarted?); record each stream on its own")
     if np.any(np.diff(stamps) <= 0):
         k = int(np.flatnonzero(np.diff(stamps) <= 0)[0])
         raise ImportFormatError(f"{path}: packet {seq[k + 1]} was sent no later than packet "
                                 f"{seq[k]}: not one operator stream")
+    rate_hz = (seq[-1] - seq[0]) / ((stamps[-1] - stamps[0]) / NS_PER_S)  # one per seq
+    if abs(rate_hz - NOMINAL_RATE_HZ) > 0.2 * NOMINAL_RATE_HZ:
+        warnings.warn(f"{path}: its packets were sent at {rate_hz:.0f} Hz, not the "
+                      f"{NOMINAL_RATE_HZ:.0f} Hz of a teleoperation stream (streamed faster "
+                      "or slower than real time, `stream --speed`?): the imported log's "
+                      "motions are that much faster or slower", ReceivedRateWarning,
+                      stacklevel=3)
     counts = {"received": int(len(table.seq)), "samples": int(len(seq)),
               "duplicates": int(len(table.seq) - len(seq)),
               "lost": int(seq[-1] - seq[0] + 1 - len(seq)),
-              "first_seq": int(seq[0])}
+              "first_seq": int(seq[0]), "rate_hz": round(float(rate_hz), 2)}
     return stamps, table.values[first], tuple(table.names), counts
 
 
