@@ -22,6 +22,7 @@ import os
 import signal
 import threading
 import traceback
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -191,11 +192,32 @@ def check_workers(workers: int) -> int:
     return workers
 
 
+def is_complete_log(target: Path) -> bool:
+    """Whether a job's output log is there and whole: an MCAP file that reads without
+    recovery (a truncated or foreign file is redone, not skipped)."""
+    if not target.is_file():
+        return False
+    from teleoplog.log import LogReader
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a recovery warning: the answer is False anyway
+        try:
+            return not LogReader(target).recovered
+        except TeleoplogError:
+            return False
+
+
 def plan_jobs(sources: Sequence[Path], roots: Sequence[Path], out_dir: Path,
               options: dict[str, Any], suffix: str = ".mcap") -> list[Job]:
-    """One job per source; the target keeps the source's path below its root folder."""
+    """One job per source; the target keeps the source's path below its root folder.
+
+    Logs inside ``out_dir`` are outputs, not inputs (an output folder within an input
+    folder would otherwise have a re-run process its own outputs)."""
     jobs = []
+    outputs = Path(out_dir).resolve()
     for source in sources:
+        if source.resolve().is_relative_to(outputs):
+            continue
         root = next((r for r in roots if r.is_dir() and source.is_relative_to(r)), None)
         relative = source.relative_to(root) if root is not None else Path(source.name)
         target = (out_dir / relative).with_suffix(suffix)
@@ -204,9 +226,12 @@ def plan_jobs(sources: Sequence[Path], roots: Sequence[Path], out_dir: Path,
         if target.resolve() == source.resolve():
             raise ConfigError(f"the output for {source} would replace it; give another --out")
         jobs.append(Job(source, target, options))
-    targets = [j.target for j in jobs]
-    if len(set(targets)) != len(targets):
-        raise ConfigError("two inputs map to the same output file; give distinct folders")
+    first: dict[Path, Path] = {}
+    for job in jobs:
+        other = first.setdefault(job.target, job.source)
+        if other != job.source:
+            raise ConfigError(f"{other} and {job.source} would both be written to "
+                              f"{job.target}; give their common parent folder instead")
     return jobs
 
 
@@ -218,6 +243,7 @@ def run_jobs(
     force: bool = False,
     on_result: Callable[[JobResult], None] | None = None,
     handle_signals: bool = True,
+    complete: Callable[[Path], bool] = Path.exists,
 ) -> list[JobResult]:
     """Run ``function`` over ``jobs``; results in job order.
 
@@ -225,14 +251,15 @@ def run_jobs(
     ``tcp://host:8786``, or a ``distributed.Client``) runs on a Dask cluster.
     On Ctrl-C the batch stops (see the module's docstring) and KeyboardInterrupt is
     raised; with ``handle_signals`` (called from the main thread), SIGTERM does the same
-    and raises :class:`Terminated`.
+    and raises :class:`Terminated`. A job whose output is ``complete`` (by default: it
+    exists; :func:`is_complete_log` for logs) is skipped unless ``force``.
     """
     check_workers(workers)
     jobs = list(jobs)
     results: dict[int, JobResult] = {}
     todo = []
     for index, job in enumerate(jobs):
-        if job.target.exists() and not force:
+        if not force and complete(job.target):
             results[index] = JobResult(job, "skipped", "output already complete")
             if on_result:
                 on_result(results[index])

@@ -59,7 +59,7 @@ def test_bad_worker_count_and_colliding_outputs(tmp_path):
     with pytest.raises(ConfigError):
         run_jobs(copy_upper, [], workers=0)
     first, second = tmp_path / "x" / "a.mcap", tmp_path / "y" / "a.mcap"
-    with pytest.raises(ConfigError, match="same output"):
+    with pytest.raises(ConfigError, match="would both be written to"):
         plan_jobs([first, second], [], tmp_path / "out", {})
 
 

@@ -67,3 +67,34 @@ def test_unreachable_scheduler_is_a_one_line_error(tmp_path, test_log):
                                       str(tmp_path / "out"), "--predictor", "delayed",
                                       "--no-ik", "--scheduler", "tcp://127.0.0.1:1"])
     assert result.exit_code == 2 and "scheduler" in result.output
+
+
+def test_a_cut_output_is_redone_and_an_output_folder_inside_the_inputs_is_not_input(
+        tmp_path, test_log):
+    """Re-running redoes an output that is not a whole log (cut, or junk) instead of
+    skipping it; an --out inside the input folder holds outputs, never inputs."""
+    logs = _folder(tmp_path, test_log)
+    out = logs / "replays"
+    args = ["batch", "replay", str(logs), "--out", str(out), "--predictor", "delayed",
+            "--no-ik"]
+    first = CliRunner().invoke(cli, args)
+    assert "3 replayed, 0 already complete, 0 failed" in first.output, first.output
+    cut = out / "sub" / "1.mcap"
+    cut.write_bytes(cut.read_bytes()[:1000])
+    (out / "sub" / "2.mcap").write_text("junk")
+    again = CliRunner().invoke(cli, args)
+    assert again.exit_code == 0, again.output
+    assert "2 replayed, 1 already complete, 0 failed" in again.output
+    assert not LogReader(cut).recovered
+    assert not (out / "replays").exists()
+
+
+def test_colliding_outputs_name_both_inputs(tmp_path, test_log):
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        shutil.copy(test_log, tmp_path / name / "0.mcap")
+    result = CliRunner().invoke(cli, ["batch", "replay", str(tmp_path / "a"),
+                                      str(tmp_path / "b"), "--out", str(tmp_path / "out"),
+                                      "--predictor", "delayed", "--no-ik"])
+    assert result.exit_code == 2
+    assert f"{tmp_path / 'a' / '0.mcap'} and {tmp_path / 'b' / '0.mcap'}" in result.output

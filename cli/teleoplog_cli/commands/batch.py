@@ -12,7 +12,7 @@ from typing import Any
 
 import click
 
-from teleoplog.batch import check_workers, plan_jobs, run_jobs
+from teleoplog.batch import check_workers, is_complete_log, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
 from teleoplog_cli.progress import progress_bar
 
@@ -49,14 +49,15 @@ def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], 
     jobs = plan_jobs(find_logs(paths), list(paths), out, options)
     with progress_bar(f"batch {name}", len(jobs)) as bar:
         results = run_jobs(job, jobs, workers=workers, scheduler=scheduler, force=force,
-                           on_result=lambda _result: bar.update(1))
+                           on_result=lambda _result: bar.update(1), complete=is_complete_log)
     for result in results:
         message = warning(result.job.source, result.value) if warning and result.value else None
         if message:
             click.echo(f"teleoplog: warning: {message}", err=True)
     failures = [r for r in results if r.status == "failed"]
-    for result in failures:
-        click.echo(f"failed: {result.job.source}: {result.message}", err=True)
+    for result in failures:  # the message names the file already when it comes from a log
+        where = "" if str(result.job.source) in result.message else f"{result.job.source}: "
+        click.echo(f"failed: {where}{result.message}", err=True)
     counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped")}
     click.echo(f"{counts['done']} {done}, {counts['skipped']} already complete, "
                f"{len(failures)} failed")
