@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import csv
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -312,7 +313,30 @@ class TraceDelay(DelayModel):
             raise ConfigError(f"trace: {self.source} is the trace of another stream: its "
                               f"packet seq {seq} carries {common[column]} = "
                               f"{mine[row, column]:.6g}, the stream's packet has "
-                              f"{theirs[row, column]:.6g}")
+                              f"{theirs[row, column]:.6g}"
+                              + self._alignment_hint(values, names, common))
+
+    def _alignment_hint(self, values: np.ndarray, names: Sequence[str],
+                        common: list[str]) -> str:
+        """Why a trace of this very stream may not line up with it, if it is one of the
+        two known cases: the recording started late, or the stream was imported from it."""
+        mine_at = {int(k): row for k, row in zip(self.seq.tolist(), self.values, strict=True)}
+        order = sorted(mine_at)
+        columns = [self.names.index(c) for c in common]
+        theirs = values[:, [list(names).index(c) for c in common]]
+
+        def same(a: np.ndarray, b: np.ndarray) -> bool:
+            return bool(np.all(np.abs(a - b) <= VALUE_TOLERANCE * np.maximum(1.0, np.abs(b))))
+
+        received = np.array([mine_at[k][columns] for k in order])
+        contiguous = order[-1] - order[0] + 1 == len(order)
+        if order[0] != self.first_seq and contiguous and same(received[:1], theirs[:1]):
+            return (f"; the recording starts at seq {order[0]}: give --forward-delay "
+                    f"trace:log={self.source},first_seq={order[0]}")
+        if len(received) == len(theirs) and same(received, theirs):
+            return ("; it is this recording's own stream imported without its lost packets "
+                    "(`import received`): replay the log that was streamed instead")
+        return ""
 
     def params(self) -> dict[str, Any]:  # noqa: D102
         first = {"first_seq": self.first_seq} if self.first_seq else {}

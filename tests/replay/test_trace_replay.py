@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from teleoplog.data.importers.received import import_received
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import topics as tp
@@ -216,3 +217,28 @@ def test_a_recording_of_two_streams_is_refused_not_merged(tmp_path):
                                       str(tmp_path / "out")])
     assert result.exit_code == 2 and "holds more than one stream" in result.output
     assert not (tmp_path / "out").exists()
+
+
+def test_a_trace_of_the_same_stream_that_does_not_line_up_says_why(lossy_trace, test_log,
+                                                                   tmp_path):
+    """The two ways a recording of this very stream fails the value check get a hint: the
+    stream imported from it without its lost packets, and a recording that began late."""
+    path, _ = lossy_trace
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the import's rate warning (streamed 20x faster)
+        [imported] = import_received([path], tmp_path / "imported")
+    with pytest.raises(ConfigError, match="imported without its lost packets"):
+        replay_log(imported, None, None, ReplayConfig(**FAST, delays_from=str(path)))
+    stream = read_operator_stream(test_log)
+    late = tmp_path / "late.mcap"
+    with LogWriter(late) as writer:
+        for seq in range(253, len(stream.stamps_ns)):
+            send = int(stream.stamps_ns[seq])
+            writer.write_packet(tp.RECEIVED_PACKETS, seq, send, send + 300_000_000,
+                                stream.channels, stream.values[seq])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        [started_late] = import_received([late], tmp_path / "late")
+    with pytest.raises(ConfigError, match="starts at seq 253: give --forward-delay "
+                                          "trace:log=.*,first_seq=253"):
+        replay_log(started_late, None, None, ReplayConfig(**FAST, delays_from=str(late)))
