@@ -90,29 +90,36 @@ def read_trace_csv(path: str | Path, unit: str | None = None) -> RecordedTrace:
     except ValueError:
         has_header = True
     body = rows[1:] if has_header else rows
+    first_row = 2 if has_header else 1  # the rows' numbers as a reader counts them
+
+    def column(index: int, convert=float, what: str = "a number") -> np.ndarray:
+        cells = []
+        for number, row in enumerate(body, start=first_row):
+            try:
+                cells.append(convert(row[index]))
+            except (ValueError, IndexError):
+                cell = row[index] if index < len(row) else ""
+                raise ConfigError(f"trace: {path}, row {number}: {cell.strip()!r} is not "
+                                  f"{what}") from None
+        return np.array(cells)
+
     seq = None
-    try:
-        if not has_header:
-            values = np.array([float(row[0]) for row in body])
-            delays = values * UNIT_SCALE_NS[unit or "s"]
-        elif "send_ns" in header and ("receive_ns" in header or "arrive_ns" in header):
-            send = header.index("send_ns")
-            recv = header.index("receive_ns" if "receive_ns" in header else "arrive_ns")
-            delays = np.array([float(row[recv]) - float(row[send]) for row in body])
-        else:
-            columns = [(i, _column_unit(name)) for i, name in enumerate(header)]
-            columns = [(i, u) for i, u in columns if u is not None]
-            if not columns:
-                raise ConfigError(f"trace: {path} has no delay column (delay, delay_s, "
-                                  "delay_ms, delay_us, delay_ns, or send_ns + receive_ns)")
-            column, column_unit = columns[0]
-            delays = np.array([float(row[column]) for row in body])
-            delays *= UNIT_SCALE_NS[unit or column_unit]
-        if has_header and "seq" in header:
-            column = header.index("seq")
-            seq = np.array([_sequence_number(row[column]) for row in body], dtype=np.int64)
-    except (ValueError, IndexError):
-        raise ConfigError(f"trace: {path} has a row that is not a number") from None
+    if not has_header:
+        delays = column(0) * UNIT_SCALE_NS[unit or "s"]
+    elif "send_ns" in header and ("receive_ns" in header or "arrive_ns" in header):
+        receive = "receive_ns" if "receive_ns" in header else "arrive_ns"
+        delays = column(header.index(receive)) - column(header.index("send_ns"))
+    else:
+        columns = [(i, _column_unit(name)) for i, name in enumerate(header)]
+        columns = [(i, u) for i, u in columns if u is not None]
+        if not columns:
+            raise ConfigError(f"trace: {path} has no delay column (delay, delay_s, "
+                              "delay_ms, delay_us, delay_ns, or send_ns + receive_ns)")
+        index, column_unit = columns[0]
+        delays = column(index) * UNIT_SCALE_NS[unit or column_unit]
+    if has_header and "seq" in header:
+        seq = column(header.index("seq"), _sequence_number,
+                     "a sequence number (a whole number >= 0)").astype(np.int64)
     return RecordedTrace(validate_delays(delays, str(path)), seq)
 
 

@@ -8,7 +8,7 @@ from teleoplog.errors import ConfigError
 from teleoplog.log import LogWriter
 from teleoplog.log import topics as tp
 from teleoplog.net import ForwardChannel, TraceDelay, parse_delay_model
-from teleoplog.net.trace import TraceWarning
+from teleoplog.net.trace import TraceWarning, read_trace_csv
 
 RNG = np.random.default_rng(0)
 
@@ -175,3 +175,16 @@ def test_log_trace_from_a_recorded_log_and_its_spec(tmp_path):
     assert list(trace.sample(4, RNG) // 1_000_000) == [30, 50, 10, 20]
     again = parse_delay_model(TraceDelay.from_log(path, first_seq=0, exhausted="error").to_spec())
     assert again.exhausted == "error" and list(again.seq) == list(trace.seq)
+
+
+@pytest.mark.parametrize("rows, message", [
+    ("seq,delay_ms\n0,5\n1,-x\n", "row 3: '-x' is not a number"),
+    ("seq,delay_ms\n0,5\n0.5,3\n", "row 3: '0.5' is not a sequence number"),
+    ("seq,delay_ms\n0,5\n-1,3\n", "row 3: '-1' is not a sequence number"),
+    ("0.1\n0.2\nabc\n", "row 3: 'abc' is not a number"),
+])
+def test_a_bad_csv_cell_is_named_with_its_row(tmp_path, rows, message):
+    path = tmp_path / "trace.csv"
+    path.write_text(rows)
+    with pytest.raises(ConfigError, match=message):
+        read_trace_csv(path)
