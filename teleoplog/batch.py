@@ -211,12 +211,19 @@ def plan_jobs(sources: Sequence[Path], roots: Sequence[Path], out_dir: Path,
               options: dict[str, Any], suffix: str = ".mcap") -> list[Job]:
     """One job per source; the target keeps the source's path below its root folder.
 
-    Logs inside ``out_dir`` are outputs, not inputs (an output folder within an input
-    folder would otherwise have a re-run process its own outputs)."""
+    When ``out_dir`` lies inside an input folder, the logs found in it are outputs, not
+    inputs (a re-run would otherwise process its own outputs); ``out_dir`` may not be an
+    input folder itself."""
     jobs = []
     outputs = Path(out_dir).resolve()
+    folders = [Path(r).resolve() for r in roots if Path(r).is_dir()]
+    if outputs in folders:
+        raise ConfigError(f"the output folder {out_dir} is an input folder: its outputs "
+                          "would replace its logs; give another --out")
+    # An output folder inside an input folder: the logs found there are outputs.
+    nested = any(outputs.is_relative_to(folder) for folder in folders)
     for source in sources:
-        if source.resolve().is_relative_to(outputs):
+        if nested and source.resolve().is_relative_to(outputs):
             continue
         root = next((r for r in roots if r.is_dir() and source.is_relative_to(r)), None)
         relative = source.relative_to(root) if root is not None else Path(source.name)

@@ -128,3 +128,16 @@ def test_jobs_are_grouped_by_source_only_when_every_worker_gets_a_group(tmp_path
     assert [job.target for job in grouped] == [job.target for job in jobs]
     assert grouped_by_source(jobs, workers=3)[0].group is not None
     assert all(job.group is None for job in grouped_by_source(jobs, workers=4))
+
+
+def test_an_output_folder_around_the_inputs_keeps_them_as_inputs(tmp_path):
+    """--out a parent of the input folder: its logs are inputs still (only an output
+    folder inside an input folder holds outputs to leave out)."""
+    sources = _inputs(tmp_path)
+    jobs = plan_jobs(sources, [tmp_path / "in"], tmp_path, {})
+    assert sorted(j.source for j in jobs) == sorted(sources)
+    inside = plan_jobs(sources + [tmp_path / "in" / "out" / "a.mcap"], [tmp_path / "in"],
+                       tmp_path / "in" / "out", {})
+    assert sorted(j.source for j in inside) == sorted(sources)
+    with pytest.raises(ConfigError, match="is an input folder"):
+        plan_jobs(sources, [tmp_path / "in"], tmp_path / "in", {})

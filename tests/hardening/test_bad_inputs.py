@@ -182,7 +182,7 @@ CASES: list[tuple[str, list[str], str]] = [
                             "--predictor", "delayed"], "no such file"),
     ("batch-output-over-inputs", ["batch", "replay", "{file:batch_in}", "--out",
                                   "{file:batch_in}", "--predictor", "delayed", "--force"],
-     "would replace it"),
+     "would replace its logs"),
     # diff (2 = bad input; 1 would mean "different")
     ("diff-not-mcap", ["diff", "{log:not_mcap}", "{log:good}"], "not an MCAP file"),
     ("diff-cut-in-header", ["diff", "{log:good}", "{log:header_cut}"], "nothing to recover"),
