@@ -14,6 +14,7 @@ import click
 
 from teleoplog.batch import check_workers, is_complete_log, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
+from teleoplog_cli.options import apply_options
 from teleoplog_cli.progress import progress_bar
 
 
@@ -34,9 +35,7 @@ def batch_options(function):
                      help="A Dask scheduler address (needs the 'cluster' extra)."),
         click.option("--force", is_flag=True, help="Redo outputs that already exist."),
     ]
-    for option in reversed(options):
-        function = option(function)
-    return function
+    return apply_options(function, options)
 
 
 def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], Any],

@@ -9,7 +9,7 @@ import numpy as np
 
 from teleoplog import strict_json
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
-from teleoplog_cli.options import output_file
+from teleoplog_cli.options import apply_options, output_file
 
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
                       help="icub-models robot.")
@@ -31,9 +31,7 @@ def _retarget_options(function):
                      default="initial", show_default=True,
                      help="CoM rebuilt relative to the first sample, or absolute."),
     ]
-    for option in reversed(options):
-        function = option(function)
-    return function
+    return apply_options(function, options)
 
 
 def _track_options(function):
@@ -49,9 +47,7 @@ def _track_options(function):
                      show_default=True,
                      help="Balance rows: static CoM projection, or also the ZMP."),
     ]
-    for option in reversed(options):
-        function = option(function)
-    return function
+    return apply_options(function, options)
 
 
 @click.command()

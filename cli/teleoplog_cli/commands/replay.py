@@ -12,7 +12,7 @@ from teleoplog.batch import check_workers
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
-from teleoplog_cli.options import output_file
+from teleoplog_cli.options import apply_options, output_file
 from teleoplog_cli.progress import new_bar, progress_bar
 
 
@@ -59,9 +59,7 @@ def replay_options(function):
                           "simulated robot cannot follow (docs/simulation.md); 0: none."),
         click.option("--seed", type=int, default=0, show_default=True),
     ]
-    for option in reversed(options):
-        function = option(function)
-    return function
+    return apply_options(function, options)
 
 
 def _config(options: dict, ctx: click.Context) -> ReplayConfig:
