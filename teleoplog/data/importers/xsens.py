@@ -84,8 +84,9 @@ def read_xsens_segments(path: Path | str, rate_hz: float = DEFAULT_RATE_HZ) -> X
     # overflow the norm into infinity and normalise to a zero quaternion.
     largest = np.abs(blocks[:, :, 3:]).max(axis=2, keepdims=True)
     quaternions = blocks[:, :, 3:] / np.where(largest > 0, largest, 1.0)
-    norms = np.linalg.norm(quaternions, axis=2, keepdims=True) * np.where(largest > 0,
-                                                                          largest, 1.0)
+    with np.errstate(over="ignore"):  # an infinite norm only has to pass the minimum
+        norms = np.linalg.norm(quaternions, axis=2, keepdims=True) * np.where(largest > 0,
+                                                                              largest, 1.0)
     bad = np.argwhere(norms[:, :, 0] < MIN_QUATERNION_NORM)
     if bad.size:
         row, segment = bad[0]
