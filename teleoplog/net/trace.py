@@ -164,6 +164,11 @@ def read_delay_log(path: str | Path, topic: str | None = None) -> np.ndarray:
     return trace.delays_ns[np.argsort(trace.seq, kind="stable")]
 
 
+def _same_values(recorded: np.ndarray, streamed: np.ndarray) -> np.ndarray:
+    """Where recorded values equal the stream's (float64 both ways: to VALUE_TOLERANCE)."""
+    return np.abs(recorded - streamed) <= VALUE_TOLERANCE * np.maximum(1.0, np.abs(streamed))
+
+
 def _ranges(packets: np.ndarray) -> str:
     """``0-2, 900-919`` for sorted packet indices."""
     breaks = np.flatnonzero(np.diff(packets) != 1)
@@ -230,7 +235,19 @@ class TraceDelay(DelayModel):
         return int(np.median(self.delays_ns))
 
     def _by_packet(self, n: int, warn: bool = False) -> _ByPacket:
-        """The trace by sequence number on packets 0..n-1 (checks that it is this stream's)."""
+        """The trace by sequence number on packets 0..n-1 (checks that it is this stream's);
+        laid out once per ``n``: one transmission asks for its delays, losses and copies."""
+        cached = self.__dict__.get("_by_packet_cache")
+        if cached is not None and cached[0] == n and not warn:
+            return cached[1]
+        layout = self._lay_on_packets(n, warn)
+        for array in (layout.delays_ns, layout.received, layout.copy_index,
+                      layout.copy_delay_ns):
+            array.setflags(write=False)  # shared by the callers
+        object.__setattr__(self, "_by_packet_cache", (n, layout))
+        return layout
+
+    def _lay_on_packets(self, n: int, warn: bool) -> _ByPacket:
         packet = self.seq - self.first_seq
         if packet.min() < 0 or packet.max() >= n:
             raise ConfigError(
@@ -313,7 +330,7 @@ class TraceDelay(DelayModel):
         inside = (packet >= 0) & (packet < len(values))
         mine = self.values[inside][:, [self.names.index(c) for c in common]]
         theirs = values[packet[inside]][:, [list(names).index(c) for c in common]]
-        differ = np.abs(mine - theirs) > VALUE_TOLERANCE * np.maximum(1.0, np.abs(theirs))
+        differ = ~_same_values(mine, theirs)
         if differ.any():
             row, column = (int(v[0]) for v in np.nonzero(differ))
             seq = int(self.seq[inside][row])
@@ -331,16 +348,13 @@ class TraceDelay(DelayModel):
         order = sorted(mine_at)
         columns = [self.names.index(c) for c in common]
         theirs = values[:, [list(names).index(c) for c in common]]
-
-        def same(a: np.ndarray, b: np.ndarray) -> bool:
-            return bool(np.all(np.abs(a - b) <= VALUE_TOLERANCE * np.maximum(1.0, np.abs(b))))
-
         received = np.array([mine_at[k][columns] for k in order])
         contiguous = order[-1] - order[0] + 1 == len(order)
-        if order[0] != self.first_seq and contiguous and same(received[:1], theirs[:1]):
+        if (order[0] != self.first_seq and contiguous
+                and _same_values(received[:1], theirs[:1]).all()):
             return (f"; the recording starts at seq {order[0]}: give --forward-delay "
                     f"trace:log={self.source},first_seq={order[0]}")
-        if len(received) == len(theirs) and same(received, theirs):
+        if len(received) == len(theirs) and _same_values(received, theirs).all():
             return ("; it is this recording's own stream imported without its lost packets "
                     "(`import received`): replay the log that was streamed instead")
         return ""
