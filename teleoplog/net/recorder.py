@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from teleoplog.atomic import check_output_file
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogWriter
 from teleoplog.log.packet_template import PacketTemplate
@@ -103,9 +104,8 @@ class RecorderStats:
 def check_recording_target(out: Path) -> None:
     """A live recording cannot be made again: it never replaces a log, nor the ``.partial``
     file a killed recorder left (which holds what it had flushed), unless told to
-    (``overwrite``, the CLI's ``--force``)."""
-    if out.is_dir():
-        raise ConfigError(f"the output {out} is a folder; give a file name")
+    (``overwrite``, the CLI's ``--force``). An ``out`` naming a folder is refused before,
+    as for every output (:func:`teleoplog.atomic.check_output_file`)."""
     if out.exists():
         raise ConfigError(f"{out} exists: a recording never replaces a file; give another "
                           f"--out, or --force to replace it")
@@ -166,9 +166,7 @@ class UdpRecorder:
                               f"got {flush_interval_s}")
         if max_unnamed < 0:
             raise ConfigError("max_unnamed cannot be negative")
-        self.out = Path(out)
-        if self.out.is_dir():
-            raise ConfigError(f"the output {self.out} is a folder; give a file name")
+        self.out = check_output_file(out)
         self._lock = RecordingLock(self.out)  # even with overwrite: never a live recording's
         try:
             if not overwrite:
