@@ -242,3 +242,13 @@ def test_a_trace_of_the_same_stream_that_does_not_line_up_says_why(lossy_trace, 
     with pytest.raises(ConfigError, match="starts at seq 253: give --forward-delay "
                                           "trace:log=.*,first_seq=253"):
         replay_log(started_late, None, None, ReplayConfig(**FAST, delays_from=str(late)))
+
+
+def test_a_recording_of_one_packet_received_twice_is_refused(tmp_path):
+    path = tmp_path / "one.mcap"
+    with LogWriter(path) as writer:
+        for _ in range(2):  # the same packet, duplicated by the network
+            writer.write_packet(tp.RECEIVED_PACKETS, 0, 0, 5_000_000, ("x",), [1.0])
+    result = CliRunner().invoke(cli, ["import", "received", str(path), "--out",
+                                      str(tmp_path / "out")])
+    assert result.exit_code == 2 and "1 distinct packets received" in result.output

@@ -38,15 +38,15 @@ def received_stream(path: Path, topic: str | None = None
     """(send stamps [n], values [n, C], channel names, counts) of a recording's packets:
     one row per sequence number received, in sequence order."""
     table = read_packets(path, topic)
-    if len(table.seq) < 2:
-        raise ImportFormatError(f"{path}: {len(table.seq)} packets received; an operator "
-                                "log needs at least 2")
     if not table.names or len(table.names) != table.values.shape[1]:
         raise ImportFormatError(f"{path}: the packets do not name their {table.values.shape[1]} "
                                 "values")
     seq, first, which = np.unique(table.seq, return_index=True, return_inverse=True)
-    stamps = table.send_ns[first]  # sorted by seq; the first arrival of each
-    copies = table.values[first][which]
+    if len(seq) < 2:  # counted without the duplicates
+        raise ImportFormatError(f"{path}: {len(seq)} distinct packets received; an operator "
+                                "log needs at least 2")
+    stamps, values = table.send_ns[first], table.values[first]  # the first arrival of each
+    copies = values[which]
     same = (table.values == copies) | (np.isnan(table.values) & np.isnan(copies))
     again = np.flatnonzero((table.send_ns != stamps[which]) | ~same.all(axis=1))
     if again.size:  # a repeated seq that is not a copy: the streamer was restarted
@@ -69,7 +69,7 @@ def received_stream(path: Path, topic: str | None = None
               "duplicates": int(len(table.seq) - len(seq)),
               "lost": int(seq[-1] - seq[0] + 1 - len(seq)),
               "first_seq": int(seq[0]), "rate_hz": round(float(rate_hz), 2)}
-    return stamps, table.values[first], tuple(table.names), counts
+    return stamps, values, tuple(table.names), counts
 
 
 def import_received(sources: Sequence[Path | str], out_dir: Path | str, *,
