@@ -7,6 +7,8 @@ the measured tau_f (S8). The kernel stamps each datagram as it arrives instead, 
 same CLOCK_REALTIME as ``time.time_ns()``. Python does not export the option's number;
 it is 35 on the Linux architectures that use the generic socket constants, listed below.
 Elsewhere (or if the option is refused) the stamp is ``time.time_ns()`` after the read.
+When no socket of the machine had the option on, Linux turns stamping on a moment after it
+is set (a deferred work item): a datagram arriving in that moment is stamped when read.
 """
 
 from __future__ import annotations

@@ -257,6 +257,9 @@ def test_datagrams_queued_before_the_recorder_runs_keep_their_arrival_stamps(tmp
     recorder = UdpRecorder(out)
     if sys.platform != "linux":
         pytest.skip("kernel receive stamps are a Linux feature")
+    # Linux turns receive stamping on for the machine a moment after the first socket asks
+    # (a deferred work item, when no other socket has it on): let that happen first.
+    time.sleep(0.1)
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         sock.sendto(encode_hello(0, 0, NAMES), recorder.address)
         sent_first_ns = time.time_ns()
