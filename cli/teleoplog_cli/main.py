@@ -1,14 +1,21 @@
-"""Entry point of the `teleoplog` command: one click group, commands discovered by module.
+"""Entry point of the `teleoplog` command: one lazy click group.
 
-Every module in :mod:`teleoplog_cli.commands` exposes ``COMMANDS``, a list of click
-commands (or groups) added to the top-level group. A :class:`TeleoplogError` raised by
-the library becomes one line on stderr and exit code 2.
+The commands are imported only when used (:class:`~teleoplog_cli.lazy.LazyGroup`), so
+that ``teleoplog --help`` and ``teleoplog COMMAND --help`` answer at once: a command
+module imports click and its options at module level only, the library's heavy stacks
+inside its command functions (tests/test_cli_startup.py checks it).
+
+To add a command ``NAME``: write ``cli/teleoplog_cli/commands/MODULE.py`` with the click
+command and ``COMMANDS = [command]`` at its end (heavy imports inside the function), and
+add the line ``"NAME": "MODULE",`` to :data:`COMMAND_MODULES` below. A subcommand of
+``batch`` or ``record`` goes into that group's own table the same way.
+
+A :class:`TeleoplogError` raised by the library becomes one line on stderr and exit
+code 2.
 """
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 import sys
 import warnings
 
@@ -16,10 +23,34 @@ import click
 
 from teleoplog import __version__
 from teleoplog.errors import TeleoplogError
-from teleoplog_cli import commands
+from teleoplog_cli.lazy import LazyGroup
+
+COMMAND_MODULES: dict[str, str] = {
+    # command name: its module in teleoplog_cli/commands/ (which lists it in COMMANDS)
+    "batch": "batch",
+    "demo": "replay",
+    "diff": "diff",
+    "eval": "eval",
+    "golden": "golden",
+    "import": "importers",
+    "info": "info",
+    "record": "record",
+    "replay": "replay",
+    "results": "eval",
+    "retarget": "control",
+    "simulate": "sim",
+    "stream": "net",
+    "track": "control",
+    "train": "train",
+    "view": "view",
+}
+
+KEY_DEPENDENCIES = ("pin", "proxsuite", "mujoco", "rerun-sdk", "mcap", "rosbags", "numpy",
+                    "click")
+"""The distributions whose versions `teleoplog --version` prints."""
 
 
-class TeleoplogGroup(click.Group):
+class TeleoplogGroup(LazyGroup):
     """A click group that turns the library's errors into one line and exit code 2."""
 
     def invoke(self, ctx: click.Context):  # noqa: D102
@@ -39,24 +70,39 @@ class TeleoplogGroup(click.Group):
             ctx.exit(2)
 
 
-@click.group(cls=TeleoplogGroup, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="teleoplog")
+def version_text() -> str:
+    """teleoplog's version and its key dependencies' (from their installed metadata: not
+    one of them is imported)."""
+    from importlib import metadata
+
+    lines = [f"teleoplog {__version__} (Python {sys.version.split()[0]})"]
+    for name in KEY_DEPENDENCIES:
+        try:
+            lines.append(f"  {name} {metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            lines.append(f"  {name} not installed")
+    return "\n".join(lines)
+
+
+def _print_version(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+    if value and not ctx.resilient_parsing:
+        click.echo(version_text())
+        ctx.exit()
+
+
+@click.group(cls=TeleoplogGroup, lazy_commands=COMMAND_MODULES,
+             context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True,
+              callback=_print_version,
+              help="Show the versions of teleoplog and its key dependencies and exit.")
 def cli() -> None:
     """Record, replay and analyse delayed humanoid teleoperation logs (MCAP, ROS 2 CDR)."""
-
-
-def _register_commands() -> None:
-    for module_info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"{commands.__name__}.{module_info.name}")
-        for command in getattr(module, "COMMANDS", []):
-            cli.add_command(command)
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
     click.echo(f"teleoplog: warning: {message}", err=True)
 
 
-_register_commands()
 warnings.showwarning = _one_line_warning
 
 

@@ -6,13 +6,15 @@ from pathlib import Path
 
 import click
 
-from teleoplog.atomic import check_output_file
-
 
 def output_file(_ctx: click.Context, _param: click.Parameter, value: str | None) -> Path | None:
     """An ``--out`` (or ``--rrd``) that names a file: refused if it ends in a separator or
     is a folder (the TeleoplogError becomes the usual one-line error)."""
-    return None if value is None else check_output_file(value)
+    if value is None:
+        return None
+    from teleoplog.atomic import check_output_file
+
+    return check_output_file(value)
 
 
 def apply_options(function, options: list):

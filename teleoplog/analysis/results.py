@@ -34,12 +34,12 @@ from teleoplog.analysis.motions import BOTTLE_REACHING, BOX_HANDLING
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 from teleoplog.atomic import write_text_atomically
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
+from teleoplog.data.tasks import DATASETS
 from teleoplog.errors import TeleoplogError
 from teleoplog.promp.training import TrainConfig, train_model
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.timebase import NS_PER_S
 
-DATASETS = ("multiple-tasks", "obstacles", "goals")
 DATASET_TITLES = {"multiple-tasks": "Multiple Tasks", "obstacles": "Obstacles",
                   "goals": "Goals"}
 DISCUSSION_START = "<!-- discussion -->"

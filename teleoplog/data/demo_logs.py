@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -10,7 +10,7 @@ import numpy as np
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demonstration import Demonstration
-from teleoplog.data.files import expand_files
+from teleoplog.data.files import expand_files, find_logs  # noqa: F401 (find_logs: re-exported)
 from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
 from teleoplog.errors import ConfigError, LogFormatError
 from teleoplog.log import LogReader, LogWriter
@@ -75,11 +75,6 @@ def write_dataset(dataset: str, out_dir: Path, seed: int = 0) -> list[Path]:
         demo = synthesize(spec, seed)
         written.append(write_demonstration(out_dir / spec.relative_path, demo, seed))
     return written
-
-
-def find_logs(paths: Iterable[Path | str]) -> list[Path]:
-    """MCAP files named directly or found (recursively, sorted) in the folders given."""
-    return expand_files(paths, "*.mcap", ".mcap logs", recursive=True)
 
 
 def load_demonstration(path: Path, topic: str = OPERATOR_REFERENCE,

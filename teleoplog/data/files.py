@@ -34,3 +34,8 @@ def expand_files(
         else:
             raise error(f"no such file or folder: {source}")
     return files
+
+
+def find_logs(paths: Iterable[Path | str]) -> list[Path]:
+    """MCAP files named directly or found (recursively, sorted) in the folders given."""
+    return expand_files(paths, "*.mcap", ".mcap logs", recursive=True)

@@ -22,6 +22,7 @@ from teleoplog.data.tasks import (
     BODY_PARTS,
     BOTTLE_TASKS,
     BOX_TASKS,
+    DATASETS,
     OBSTACLE_DETOURS,
     SubMovement,
     TaskShape,
@@ -31,7 +32,6 @@ from teleoplog.errors import ConfigError
 from teleoplog.home import home_vector
 from teleoplog.timebase import NS_PER_S
 
-DATASETS = ("multiple-tasks", "obstacles", "goals")
 SPEED_SPREAD = 0.15
 """Durations vary uniformly within +-15 % of the task's mean (Appendix II)."""
 GOAL_SPREAD = 0.12

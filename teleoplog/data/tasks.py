@@ -24,6 +24,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+DATASETS = ("multiple-tasks", "obstacles", "goals")
+"""The paper's three datasets (Appendix II), in its order."""
+
 BODY_PARTS = ("gaze", "trunk", "arms")
 """The channel groups of a plan: the head, the trunk (CoM, waist, torso), the arms."""
 

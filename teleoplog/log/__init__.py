@@ -1,8 +1,22 @@
 """The MCAP log layer: ROS 2 CDR messages, provenance metadata, columnar reading."""
 
-from teleoplog.log.columnar import Columns
-from teleoplog.log.reader import DamagedLogWarning, LogReader, TopicInfo, TruncatedLogWarning
-from teleoplog.log.writer import LogWriter
+import importlib
 
-__all__ = ["Columns", "DamagedLogWarning", "LogReader", "LogWriter", "TopicInfo",
-           "TruncatedLogWarning"]
+_EXPORTS = {
+    "columnar": ("Columns",),
+    "reader": ("DamagedLogWarning", "LogReader", "TopicInfo", "TruncatedLogWarning"),
+    "writer": ("LogWriter",),
+}
+"""Submodule -> the names this package re-exports from it, imported on first use (so that
+:mod:`teleoplog.log.topics` does not pull in the MCAP stack)."""
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_MODULE_OF)
+
+
+def __getattr__(name: str):
+    if name not in _MODULE_OF:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
+    globals()[name] = value
+    return value

@@ -7,53 +7,39 @@ constant (S7, S9, S10). Live, :func:`stream_log` sends a stream over UDP and
 :class:`UdpRecorder` records what arrives into an MCAP log (wire format: :mod:`.wire`).
 """
 
-from teleoplog.net.backward import BackwardChannel
-from teleoplog.net.channel import Deliveries, ForwardChannel
-from teleoplog.net.clock import ClockError
-from teleoplog.net.config import parse_delay_model, parse_loss_model
-from teleoplog.net.delay import (
-    PAPER_JITTER_RATIO,
-    ConstantDelay,
-    CorrelatedNormalDelay,
-    DelayModel,
-    NormalDelay,
-    PaperDelay,
-    UniformDelay,
-)
-from teleoplog.net.duplication import Duplication
-from teleoplog.net.jitter_buffer import (
-    AdaptiveJitterBuffer,
-    FixedJitterBuffer,
-    JitterBuffer,
-    JitterBufferStats,
-    Played,
-    Playout,
-)
-from teleoplog.net.logs import PacketTable, read_packets
-from teleoplog.net.loss import BernoulliLoss, GilbertElliottLoss, LossModel, NoLoss
-from teleoplog.net.netem import ParetoDelay, ParetoNormalDelay
-from teleoplog.net.receiver import Observation, Observations, Receiver, ReceiverStats
-from teleoplog.net.recorder import RecorderStats, UdpRecorder
-from teleoplog.net.schedule import CONTROLLER_RATE_HZ, RECEIVE_RATE_HZ, RateDivider
-from teleoplog.net.streamer import StreamReport, stream_log
-from teleoplog.net.trace import TraceDelay
-from teleoplog.net.wire import (
-    MAX_DATAGRAM_BYTES,
-    DataPacket,
-    HelloPacket,
-    MalformedPacket,
-    decode_packet,
-    encode_packet,
-)
+import importlib
 
-__all__ = [
-    "CONTROLLER_RATE_HZ", "MAX_DATAGRAM_BYTES", "PAPER_JITTER_RATIO", "RECEIVE_RATE_HZ",
-    "AdaptiveJitterBuffer", "BackwardChannel", "BernoulliLoss", "ClockError", "ConstantDelay",
-    "CorrelatedNormalDelay", "DataPacket", "DelayModel", "Deliveries", "Duplication",
-    "FixedJitterBuffer", "ForwardChannel", "GilbertElliottLoss", "HelloPacket", "JitterBuffer",
-    "JitterBufferStats", "LossModel", "MalformedPacket", "NoLoss", "NormalDelay", "Observation",
-    "Observations", "PacketTable", "PaperDelay", "ParetoDelay", "ParetoNormalDelay", "Played",
-    "Playout", "RateDivider", "Receiver", "ReceiverStats", "RecorderStats", "StreamReport",
-    "TraceDelay", "UdpRecorder", "UniformDelay", "decode_packet", "encode_packet",
-    "parse_delay_model", "parse_loss_model", "read_packets", "stream_log",
-]
+_EXPORTS = {
+    "backward": ("BackwardChannel",),
+    "channel": ("Deliveries", "ForwardChannel"),
+    "clock": ("ClockError",),
+    "config": ("parse_delay_model", "parse_loss_model"),
+    "delay": ("PAPER_JITTER_RATIO", "ConstantDelay", "CorrelatedNormalDelay", "DelayModel",
+              "NormalDelay", "PaperDelay", "UniformDelay"),
+    "duplication": ("Duplication",),
+    "jitter_buffer": ("AdaptiveJitterBuffer", "FixedJitterBuffer", "JitterBuffer",
+                      "JitterBufferStats", "Played", "Playout"),
+    "logs": ("PacketTable", "read_packets"),
+    "loss": ("BernoulliLoss", "GilbertElliottLoss", "LossModel", "NoLoss"),
+    "netem": ("ParetoDelay", "ParetoNormalDelay"),
+    "receiver": ("Observation", "Observations", "Receiver", "ReceiverStats"),
+    "recorder": ("RecorderStats", "UdpRecorder"),
+    "schedule": ("CONTROLLER_RATE_HZ", "RECEIVE_RATE_HZ", "RateDivider"),
+    "streamer": ("StreamReport", "stream_log"),
+    "trace": ("TraceDelay",),
+    "wire": ("MAX_DATAGRAM_BYTES", "DataPacket", "HelloPacket", "MalformedPacket",
+             "decode_packet", "encode_packet"),
+}
+"""Submodule -> the names this package re-exports from it, imported on first use (so that
+a light submodule, e.g. the CLI's defaults, does not pull in the whole network stack)."""
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_MODULE_OF)
+
+
+def __getattr__(name: str):
+    if name not in _MODULE_OF:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
+    globals()[name] = value
+    return value

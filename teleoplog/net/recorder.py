@@ -44,11 +44,11 @@ from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog.log.types import PACKET
 from teleoplog.log.writer import DEFAULT_CHUNK_SIZE, partial_path
 from teleoplog.net.address import LOOPBACK, udp_socket
+from teleoplog.net.defaults import DEFAULT_FLUSH_INTERVAL_S
 from teleoplog.net.rxstamp import DatagramReader
 from teleoplog.net.wire import MAX_DATAGRAM_BYTES, DataPacket, MalformedPacket, decode_packet
 from teleoplog.provenance import PROVENANCE, provenance
 
-DEFAULT_FLUSH_INTERVAL_S = 1.0
 POLL_INTERVAL_S = 0.05
 """How often the receive loop wakes up to check the stop conditions and the flush timer."""
 DEFAULT_MAX_UNNAMED = 1000

@@ -28,10 +28,10 @@ import numpy as np
 from teleoplog.errors import ConfigError
 from teleoplog.net.address import udp_socket
 from teleoplog.net.channel import Deliveries, ForwardChannel
+from teleoplog.net.defaults import DEFAULT_HELLO_INTERVAL_S
 from teleoplog.net.wire import FLAG_DELAYED, encode_data, encode_hello
 from teleoplog.timebase import NS_PER_S, TICK_RATE_HZ
 
-DEFAULT_HELLO_INTERVAL_S = 1.0
 START_LEAD_NS = 20_000_000
 """The first tick is this far in the future, so that the HELLO and setup come first."""
 

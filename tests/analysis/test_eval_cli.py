@@ -5,24 +5,26 @@ from __future__ import annotations
 import csv
 import io
 import json
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
-from teleoplog.analysis.lstm import torch_available
+from teleoplog.analysis.lstm import LSTM_MISSING
 from teleoplog.analysis.plots import plotting_available
 from teleoplog_cli.main import cli
 
 
 @pytest.fixture(scope="module")
 def evaluated(trained_models, sample_logs, tmp_path_factory):
+    """The evaluation without the LSTM, whether or not PyTorch is installed (the LSTM's
+    own tests below need it or its absence)."""
     out = tmp_path_factory.mktemp("eval_out")
-    lstm = (["--lstm-epochs", "2", "--lstm-seeds", "1"] if torch_available() else ["--no-lstm"])
     args = ["eval", str(sample_logs / "multiple-tasks" / "test"),
             "--model", str(trained_models["multiple-tasks"]),
             "--train", str(sample_logs / "multiple-tasks" / "train"),
             "--limit", "9", "--no-ik", "--workers", "2", "--sweep", "0.5:1.5:1.0",
-            "--sweep-limit", "2", "--out", str(out), *lstm]
+            "--sweep-limit", "2", "--out", str(out), "--no-lstm"]
     result = CliRunner().invoke(cli, args)
     assert result.exit_code == 0, result.output
     return result.stdout, out
@@ -51,15 +53,48 @@ def test_json_report_has_the_tables(evaluated, trained_models):
     assert abs(sum(replays["mode_share"].values()) - 1.0) < 1e-9
     assert replays["mode_share"].get("prescient", 0) > 0
     ahead = report["ahead"]["all"]["hands"]["1s"]
-    expected = {"promp", "constant_velocity", "delayed"} | ({"lstm"} if torch_available()
-                                                             else set())
-    assert set(ahead["methods"]) == expected
+    assert set(ahead["methods"]) == {"promp", "constant_velocity", "delayed"}
     assert all(t["p_value"] is None or 0 <= t["p_value"] <= 1 for t in ahead["mann_whitney"])
     assert report["config"]["model"]["path"] == str(trained_models["multiple-tasks"])
     assert report["config"]["eval"]["replay"]["ik"] is False
     assert [row["round_trip_s"] for row in report["sweep"]] == [0.5, 1.5]
-    if not torch_available():
-        assert any("PyTorch" in note for note in report["notes"])
+    assert LSTM_MISSING not in report["notes"]  # --no-lstm: nothing is missing
+
+
+def _eval_ahead_only(trained_models, sample_logs, out: Path) -> list[str]:
+    """`eval` of the predictions ahead only (2 motions, a 2-epoch LSTM): its arguments."""
+    return ["eval", str(sample_logs / "multiple-tasks" / "test"),
+            "--model", str(trained_models["multiple-tasks"]),
+            "--train", str(sample_logs / "multiple-tasks" / "train"), "--limit", "2",
+            "--skip", "s1", "--skip", "s2", "--horizons", "1", "--lstm-epochs", "2",
+            "--lstm-seeds", "1", "--out", str(out)]
+
+
+def _methods_ahead(report: dict) -> list[str]:
+    """The methods compared 1 s ahead on the hands (in the first group of motions)."""
+    return next(iter(report["ahead"].values()))["hands"]["1s"]["methods"]
+
+
+def test_the_lstm_baseline_joins_the_predictions_ahead(trained_models, sample_logs, tmp_path):
+    pytest.importorskip("torch", reason="the LSTM baseline needs the 'lstm' extra (torch)")
+    result = CliRunner().invoke(cli, _eval_ahead_only(trained_models, sample_logs, tmp_path))
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert "lstm" in _methods_ahead(report)
+    assert LSTM_MISSING not in report["notes"]
+
+
+def test_without_pytorch_the_lstm_is_left_out_with_a_note(trained_models, sample_logs,
+                                                           tmp_path, monkeypatch):
+    """The evaluation's own check for PyTorch says no, installed or not (a child process
+    with ``sys.modules["torch"] = None`` trips SciPy, which looks torch up there): the
+    evaluation runs without the LSTM and says why."""
+    monkeypatch.setattr("teleoplog.analysis.evaluation.torch_available", lambda: False)
+    result = CliRunner().invoke(cli, _eval_ahead_only(trained_models, sample_logs, tmp_path))
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert LSTM_MISSING in report["notes"]
+    assert set(_methods_ahead(report)) == {"promp", "constant_velocity", "delayed"}
 
 
 def test_markdown_and_csv_reports(evaluated):

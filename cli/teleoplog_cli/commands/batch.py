@@ -1,7 +1,8 @@
 """`teleoplog batch`: one command over every log of folders, on a process pool or Dask.
 
 The subcommands live beside their single-log commands (`batch replay` in replay.py,
-`batch retarget` and `batch track` in control.py) and share :func:`run_batch`.
+`batch retarget` and `batch track` in control.py, each module's ``BATCH_COMMANDS``) and
+share :func:`run_batch`; they are imported only when used (``BATCH_MODULES``).
 """
 
 from __future__ import annotations
@@ -12,13 +13,15 @@ from typing import Any
 
 import click
 
-from teleoplog.batch import check_workers, is_complete_log, plan_jobs, run_jobs
-from teleoplog.data.demo_logs import find_logs
+from teleoplog_cli.lazy import LazyGroup
 from teleoplog_cli.options import apply_options
 from teleoplog_cli.progress import progress_bar
 
+BATCH_MODULES = {"replay": "replay", "retarget": "control", "track": "control"}
+"""`batch` subcommand -> its module in teleoplog_cli/commands/ (listed in BATCH_COMMANDS)."""
 
-@click.group()
+
+@click.group(cls=LazyGroup, lazy_commands=BATCH_MODULES, attribute="BATCH_COMMANDS")
 def batch() -> None:
     """Run a command over every log of folders, in parallel."""
 
@@ -44,6 +47,9 @@ def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], 
               warning: Callable[[Path, Any], str | None] | None = None) -> int:
     """Run ``job`` over every log of ``paths`` into ``out``; print the failures (and each
     result's ``warning``) and a count line; return the exit code (1 if any failed)."""
+    from teleoplog.batch import check_workers, is_complete_log, plan_jobs, run_jobs
+    from teleoplog.data.files import find_logs
+
     check_workers(workers)
     jobs = plan_jobs(find_logs(paths), list(paths), out, options)
     with progress_bar(f"batch {name}", len(jobs)) as bar:

@@ -5,10 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
-from teleoplog import strict_json
-from teleoplog_cli.commands.batch import batch, batch_options, run_batch
+from teleoplog_cli.commands.batch import batch_options, run_batch
 from teleoplog_cli.options import apply_options, output_file
 
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
@@ -59,6 +57,9 @@ def _track_options(function):
 def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, hand_scale: float,
              waist_scale: float, com_anchor: str, as_json: bool) -> None:
     """Retarget HUMAN_LOG's Xsens segments to robot references (S2, 0.4 scaling, CoM offset)."""
+    import numpy as np
+
+    from teleoplog import strict_json
     from teleoplog.retarget import RetargetConfig
     from teleoplog.retarget.logs import retarget_log
 
@@ -85,6 +86,7 @@ def retarget(human_log: Path, out: Path, model_name: str, topic: str | None, han
 def track(reference_log: Path, out: Path, model_name: str, topic: str | None,
           settle_ticks: int, support: str, as_json: bool) -> None:
     """Track REFERENCE_LOG with the whole-body IK (S1); write what the robot did."""
+    from teleoplog import strict_json
     from teleoplog.control import IKConfig
     from teleoplog.control.track import track_log
 
@@ -99,7 +101,7 @@ def track(reference_log: Path, out: Path, model_name: str, topic: str | None,
                f"{summary['sole_max_drift_m'] * 1000:.3f} mm, {summary['relaxed_ticks']} "
                f"relaxed ticks")
 
-@batch.command(name="retarget")
+@click.command(name="retarget")
 @batch_options
 @_retarget_options
 @click.pass_context
@@ -117,7 +119,7 @@ def batch_retarget(ctx: click.Context, paths: tuple[Path, ...], out: Path, worke
                        workers, scheduler, force))
 
 
-@batch.command(name="track")
+@click.command(name="track")
 @batch_options
 @_track_options
 @click.pass_context
@@ -135,3 +137,4 @@ def batch_track(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers:
 
 
 COMMANDS = [retarget, track]
+BATCH_COMMANDS = [batch_retarget, batch_track]

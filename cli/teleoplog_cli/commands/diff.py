@@ -6,9 +6,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
-from teleoplog.analysis.diff import ToleranceRules, diff_logs, parse_topics
-
 
 @click.command()
 @click.argument("a", type=click.Path(path_type=Path))
@@ -28,6 +25,9 @@ def diff(ctx: click.Context, a: Path, b: Path, topics: tuple[str, ...],
          tolerances: tuple[str, ...], rtol: float, ignore_structure: bool, as_json: bool,
          show_all: bool) -> None:
     """Compare logs A and B: exit 0 within tolerance, 1 beyond, 2 on bad input."""
+    from teleoplog import strict_json
+    from teleoplog.analysis.diff import ToleranceRules, diff_logs, parse_topics
+
     report = diff_logs(a, b, parse_topics(topics), ToleranceRules.parse(tolerances, rtol),
                        check_structure=not ignore_structure)
     click.echo(strict_json.dumps(report.to_json(), indent=2) if as_json

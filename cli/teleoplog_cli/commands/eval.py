@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
 from teleoplog_cli.progress import new_bar
 
@@ -59,6 +58,7 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     part of a motion), Table S2 (feedback error with and without compensation), Fig. S7/S8
     (point predicted 1 s / 2 s ahead: ProMP, LSTM, constant velocity, delayed) and an
     optional delay sweep."""
+    from teleoplog import strict_json
     from teleoplog.analysis.ahead import AheadConfig
     from teleoplog.analysis.evaluation import PARTS, EvalConfig, run_evaluation, write_report
     from teleoplog.analysis.feedback import parse_sweep

@@ -6,9 +6,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
-from teleoplog.analysis.golden import check_goldens, update_goldens
-
 
 @click.group()
 def golden() -> None:
@@ -21,6 +18,9 @@ def golden() -> None:
 @click.pass_context
 def check(ctx: click.Context, manifest: Path, as_json: bool) -> None:
     """Re-run every case of MANIFEST and diff it; exit 0 if all match, 1 if not."""
+    from teleoplog import strict_json
+    from teleoplog.analysis.golden import check_goldens
+
     reports = check_goldens(manifest)
     if as_json:
         click.echo(strict_json.dumps([r.to_json() for r in reports], indent=2))
@@ -37,6 +37,8 @@ def check(ctx: click.Context, manifest: Path, as_json: bool) -> None:
 @click.argument("manifest", type=click.Path(path_type=Path))
 def update(manifest: Path) -> None:
     """Re-generate the golden outputs of MANIFEST (after reviewing the change!)."""
+    from teleoplog.analysis.golden import update_goldens
+
     for path in update_goldens(manifest):
         click.echo(f"wrote {path}")
 

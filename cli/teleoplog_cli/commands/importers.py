@@ -6,11 +6,7 @@ from pathlib import Path
 
 import click
 
-from teleoplog.data.importers.andydata import import_andydata
 from teleoplog.data.importers.layout import DEFAULT_RATE_HZ, SPLITS
-from teleoplog.data.importers.received import import_received
-from teleoplog.data.importers.rosbag import import_rosbag
-from teleoplog.data.importers.xsens import import_xsens
 
 _OUT = click.option("--out", type=click.Path(path_type=Path), required=True,
                     help="Output folder: OUT/<split>/<task>/<n>.mcap.")
@@ -45,6 +41,8 @@ def import_group() -> None:
 def andydata(sources: tuple[Path, ...], out: Path, split: str, test_last: int | None,
              degrees: bool, rate_hz: float) -> None:
     """The paper's dataset (Zenodo 5913573): datasetMultipleTasks|Obstacles|Goals folders."""
+    from teleoplog.data.importers.andydata import import_andydata
+
     written = import_andydata(sources, out, split=split, test_last=test_last, degrees=degrees,
                               rate_hz=rate_hz)
     _report("andydata", written, out)
@@ -59,6 +57,8 @@ def andydata(sources: tuple[Path, ...], out: Path, split: str, test_last: int | 
 def xsens(sources: tuple[Path, ...], out: Path, rate_hz: float, task: str | None,
           split: str) -> None:
     """Xsens MVN segment poses (pN.csv, 161 columns), files or folders, as /operator/segments."""
+    from teleoplog.data.importers.xsens import import_xsens
+
     written = import_xsens(sources, out, rate_hz=rate_hz, task=task, split=split)
     _report("xsens", written, out)
 
@@ -74,6 +74,8 @@ def xsens(sources: tuple[Path, ...], out: Path, rate_hz: float, task: str | None
 def rosbag(bags: tuple[Path, ...], out: Path, joints: str | None, joint_topic: str | None,
            task: str | None, split: str) -> None:
     """ROS 1 (.bag) or ROS 2 (folder, .mcap) bags: JointState and TF topics."""
+    from teleoplog.data.importers.rosbag import import_rosbag
+
     names = [j.strip() for j in joints.split(",") if j.strip()] if joints else None
     written = import_rosbag(bags, out, joints=names, joint_topic=joint_topic, task=task,
                             split=split)
@@ -90,6 +92,8 @@ def received(sources: tuple[Path, ...], out: Path, task: str | None, split: str,
              topic: str | None) -> None:
     """What `record udp` received, as operator logs (one sample per packet that arrived,
     at its send stamp; losses are gaps)."""
+    from teleoplog.data.importers.received import import_received
+
     written = import_received(sources, out, task=task, split=split, topic=topic)
     _report("received", written, out)
 

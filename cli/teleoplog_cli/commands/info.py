@@ -6,18 +6,19 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
-from teleoplog.data.demo_logs import find_logs
-from teleoplog.log.summary import format_summary, summarize
-
 
 @click.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object per file.")
 def info(paths: tuple[Path, ...], as_json: bool) -> None:
     """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders)."""
+    from teleoplog.data.files import find_logs
+    from teleoplog.log.summary import format_summary, summarize
+
     summaries = [summarize(p) for p in find_logs(paths)]
     if as_json:
+        from teleoplog import strict_json
+
         click.echo(strict_json.dumps(summaries, indent=2))
         return
     for summary in summaries:

@@ -5,15 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
-from teleoplog.errors import ConfigError
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
-from teleoplog.net.address import is_loopback, parse_address
-from teleoplog.net.channel import ForwardChannel
-from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder, check_duration
-from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, check_stream_options, stream_log
-from teleoplog.replay.stream import read_operator_stream
+from teleoplog.net.defaults import DEFAULT_FLUSH_INTERVAL_S, DEFAULT_HELLO_INTERVAL_S
 from teleoplog_cli.options import output_file
 
 
@@ -39,6 +33,14 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
            duplicate: str | None, seed: int, rate: float, speed: float,
            hello_interval: float) -> None:
     """Send LOG's operator stream as UDP datagrams in real time (optionally delayed, lossy)."""
+    import numpy as np
+
+    from teleoplog.errors import ConfigError
+    from teleoplog.net.address import parse_address
+    from teleoplog.net.channel import ForwardChannel
+    from teleoplog.net.streamer import check_stream_options, stream_log
+    from teleoplog.replay.stream import read_operator_stream
+
     address = parse_address(to)
     check_stream_options(rate, speed, hello_interval)
     if seed < 0:
@@ -78,6 +80,9 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
 def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
         topic: str, force: bool) -> None:
     """Record the operator packets arriving over UDP into an MCAP log."""
+    from teleoplog.net.address import is_loopback, parse_address
+    from teleoplog.net.recorder import UdpRecorder, check_duration
+
     host, port = parse_address(listen, allow_any_port=True)
     check_duration(duration)
     with UdpRecorder(out, host, port, topic=topic, flush_interval_s=flush_interval,

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 import click
 
-from teleoplog.data.demo_logs import write_dataset
-from teleoplog.data.synth import DATASETS
+from teleoplog.data.tasks import DATASETS
+from teleoplog_cli.lazy import LazyGroup
 
 
-@click.group()
+@click.group(cls=LazyGroup, lazy_commands={"udp": "net"}, attribute="RECORD_SUBCOMMANDS")
 def record() -> None:
     """Record operator streams as MCAP logs."""
 
@@ -24,6 +23,8 @@ def record() -> None:
 @click.option("--seed", type=int, default=0, show_default=True)
 def synth(dataset: str, out: Path, seed: int) -> None:
     """Generate synthetic demonstrations shaped like the paper's datasets."""
+    from teleoplog.data.demo_logs import write_dataset
+
     datasets = DATASETS if dataset == "all" else (dataset,)
     for name in datasets:
         target = out / name if dataset == "all" else out
@@ -33,17 +34,5 @@ def synth(dataset: str, out: Path, seed: int) -> None:
         click.echo(f"{name}: wrote {len(written)} logs ({splits['train']} train, "
                    f"{splits['test']} test) to {target}")
 
-
-def _add_network_subcommands() -> None:
-    """`record udp` lives with the network code; attach it when it is there."""
-    try:
-        module = importlib.import_module("teleoplog_cli.commands.net")
-    except ModuleNotFoundError:
-        return
-    for command in getattr(module, "RECORD_SUBCOMMANDS", []):
-        record.add_command(command)
-
-
-_add_network_subcommands()
 
 COMMANDS = [record]

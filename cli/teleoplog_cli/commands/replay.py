@@ -7,11 +7,8 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
-from teleoplog.batch import check_workers
-from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
-from teleoplog_cli.commands.batch import batch, batch_options, run_batch
+from teleoplog_cli.commands.batch import batch_options, run_batch
 from teleoplog_cli.options import apply_options, output_file
 from teleoplog_cli.progress import new_bar, progress_bar
 
@@ -85,6 +82,9 @@ def _config(options: dict, ctx: click.Context) -> ReplayConfig:
 @click.pass_context
 def replay(ctx: click.Context, log: Path, out: Path, as_json: bool, **options) -> None:
     """Replay an operator LOG under a synthetic network, through predictor and IK."""
+    from teleoplog import strict_json
+    from teleoplog.replay.api import fall_warning, replay_log
+
     model = options["model"]
     config = _config(options, ctx)
     with progress_bar("replay", 1) as bar:
@@ -134,13 +134,16 @@ def _operator_line(result) -> str:
             f"table_s2_vs_operator.json)")
 
 
-@batch.command(name="replay")
+@click.command(name="replay")
 @batch_options
 @replay_options
 @click.pass_context
 def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers: int,
                  scheduler: str | None, force: bool, **options) -> None:
     """Replay every log of PATHS into OUT (same relative layout); exit 1 if any failed."""
+    from teleoplog.batch import check_workers
+    from teleoplog.replay.api import fall_warning, load_model, replay_job
+
     model = options["model"]
     config = _config(options, ctx)
     check_workers(workers)
@@ -185,3 +188,4 @@ def demo(out: Path, workers: int, seed: int) -> None:
 
 
 COMMANDS = [replay, demo]
+BATCH_COMMANDS = [batch_replay]

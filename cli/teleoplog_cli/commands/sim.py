@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
 from teleoplog.errors import ConfigError
 from teleoplog_cli.options import output_file
 
@@ -41,6 +40,7 @@ def simulate(joint_log: Path, out: Path, topic: str, cameras: bool, camera_rate:
              camera_size: str, image_format: str, timestep: float, from_home: bool,
              as_json: bool) -> None:
     """Execute the joint commands of JOINT_LOG with physics; write the robot's streams."""
+    from teleoplog import strict_json
     from teleoplog.sim import CameraConfig, CamerasUnavailable, ModelConfig, SimConfig
     from teleoplog.sim.robot_log import simulate_log
 

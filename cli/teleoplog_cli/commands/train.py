@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog.data.demo_logs import load_demonstrations
 from teleoplog.log.topics import OPERATOR_REFERENCE
 from teleoplog_cli.options import output_file
 
@@ -33,6 +32,7 @@ def train(logs: tuple[Path, ...], out: Path, n_basis: int, width: float | None, 
           joint_covariance: bool, onset_speed: float | None, task: str | None,
           topic: str) -> None:
     """Train the ProMP model on demonstration LOGS (MCAP files or directories of them)."""
+    from teleoplog.data.demo_logs import load_demonstrations
     from teleoplog.promp import SegmentationConfig, TrainConfig, train_model
 
     segmentation = (SegmentationConfig(speed_threshold=onset_speed) if onset_speed is not None

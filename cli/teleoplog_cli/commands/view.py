@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog.viz.recording import display_available, open_viewer, write_view
 from teleoplog_cli.options import output_file
 
 
@@ -25,6 +24,8 @@ def view(replay_log: Path, rrd: Path | None, spawn: bool, robot_model: str | Non
     predicted, commanded, achieved and feedback positions, per-channel overlays and their
     errors, tau_f, tau_b, the predictor's mode, task, beta and alpha, and camera frames.
     """
+    from teleoplog.viz.recording import display_available, open_viewer, write_view
+
     result = write_view(replay_log, rrd, robot_model=robot_model)
     click.echo(f"wrote {result.rrd} ({result.ticks} ticks"
                + ("" if result.robot_drawn else ", no robot")

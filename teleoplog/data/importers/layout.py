@@ -7,15 +7,18 @@ demonstrations of one task and split from 0, in the order of their source number
 
 from __future__ import annotations
 
+import math
 import re
 from collections import defaultdict
 from collections.abc import Hashable, Sequence
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from teleoplog.errors import ConfigError
 from teleoplog.timebase import NS_PER_S
+
+if TYPE_CHECKING:  # numpy only where stamps are made: the CLI's defaults stay light
+    import numpy as np
 
 SPLITS = ("train", "test")
 DEFAULT_RATE_HZ = 100.0
@@ -40,13 +43,15 @@ def check_split(split: str) -> str:
 
 def check_rate(rate_hz: float) -> float:
     """A sample rate, which must be a positive finite number of hertz."""
-    if not np.isfinite(rate_hz) or rate_hz <= 0:
+    if not math.isfinite(rate_hz) or rate_hz <= 0:
         raise ConfigError(f"the sample rate must be positive, got {rate_hz} Hz")
     return float(rate_hz)
 
 
 def sample_stamps_ns(count: int, rate_hz: float) -> np.ndarray:
     """Stamps of ``count`` samples at ``rate_hz`` from 0: ``round(i * 1e9 / rate)`` ns."""
+    import numpy as np
+
     return np.rint(np.arange(count) * (NS_PER_S / check_rate(rate_hz))).astype(np.int64)
 
 
