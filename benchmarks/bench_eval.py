@@ -9,7 +9,7 @@ forecasts of Fig. S7/S8.
 - ``promp_forecast``: one Fig. S7/S8 forecast (recognise, estimate alpha, condition on
   every sample since the onset, predict 2 points) on a sample motion, in ms.
 
-Run: ``/work/venv/bin/python benchmarks/bench_eval.py [--quick]`` (needs PyTorch for the
+Run: ``.venv/bin/python benchmarks/bench_eval.py [--quick]`` (needs PyTorch for the
 LSTM rows). One torch thread, CPU time of the process.
 """
 

@@ -10,7 +10,7 @@ ProMP over all channels, so it is also compared with our joint-covariance poster
 Also measured: the whole ``PrescientPredictor.step`` over a replayed motion, and its mean per
 tick over no-IK replays of sample test motions (refits included).
 
-Run: ``/work/venv/bin/python benchmarks/bench_promp.py [--quick]``.
+Run: ``.venv/bin/python benchmarks/bench_promp.py [--quick]``.
 """
 
 from __future__ import annotations

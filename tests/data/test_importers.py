@@ -26,13 +26,14 @@ from teleoplog.data.importers.csv_common import read_numeric_csv, write_numeric_
 from teleoplog.data.importers.layout import task_label
 from teleoplog.data.importers.rosbag import import_rosbag
 from teleoplog.data.importers.xsens import XSENS_SEGMENTS, import_xsens, read_xsens_segments
+from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
 from teleoplog.errors import ConfigError, ImportFormatError, TeleoplogError
 from teleoplog.log import LogReader
 from teleoplog.log.topics import OPERATOR_REFERENCE, OPERATOR_SEGMENTS, ROBOT_JOINT_STATES, TF
 from teleoplog.timebase import NS_PER_S, TICK_NS
 from teleoplog_cli.main import cli
 
-XSENS_DATA = Path("/work/shared/data/xsens_putasidebox")
+XSENS_DATA = shared_path(XSENS_RECORDINGS)
 
 
 def _run(*args):
@@ -332,7 +333,7 @@ def test_xsens_segments_as_tf(tmp_path: Path) -> None:
         "test/box/0.mcap", "test/box/1.mcap"]
 
 
-@pytest.mark.skipif(not XSENS_DATA.is_dir(), reason="the shared Xsens recordings are absent")
+@pytest.mark.skipif(not XSENS_DATA.is_dir(), reason=missing_reason(XSENS_DATA))
 def test_xsens_real_recordings(tmp_path: Path) -> None:
     written = import_xsens([XSENS_DATA], tmp_path)
     assert len(written) == len(list(XSENS_DATA.glob("p*.csv")))

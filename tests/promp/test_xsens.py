@@ -4,20 +4,19 @@ Train on p1-p5, test on p6: conditioned on everything observed up to t (Appendix
 the ProMP predicts the hands 1 s ahead better than the delayed signal y(t) does.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp import ChannelwisePosterior, Demonstration, detect_motion, train_model
 from teleoplog.promp.time_modulation import covariance_factors, likelihood_alpha
 
-DATA = Path("/work/shared/data/xsens_putasidebox")
+DATA = shared_path(XSENS_RECORDINGS)
 CHANNELS = ("r_hand_x", "r_hand_y", "r_hand_z", "l_hand_x", "l_hand_y", "l_hand_z")
 RIGHT_HAND, LEFT_HAND = slice(70, 73), slice(98, 101)   # 0-based columns (README)
 
-pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason="Xsens recordings not present")
+pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason=missing_reason(DATA))
 
 
 def _load(i: int) -> Demonstration:

@@ -8,9 +8,11 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
 from teleoplog.retarget import MVN_SEGMENTS, HumanMotion
 
-DATA_DIR = Path("/work/shared/data/xsens_putasidebox")
+DATA_DIR = shared_path(XSENS_RECORDINGS)
+DATA_MISSING = missing_reason(DATA_DIR)
 
 STANDING: dict[str, tuple[float, float, float]] = {
     "Pelvis": (0.0, 0.0, 1.0), "L5": (0.0, 0.0, 1.1), "L3": (0.0, 0.0, 1.2),

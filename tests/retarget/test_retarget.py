@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from mvn_streams import DATA_DIR, STANDING, human
+from mvn_streams import DATA_DIR, DATA_MISSING, STANDING, human
 from scipy.spatial.transform import Rotation
 
 from teleoplog.channels import REFERENCE_CHANNELS
@@ -168,7 +168,7 @@ def test_impossible_config_is_a_config_error(field, value):
         RetargetConfig(**{field: value})
 
 
-@pytest.mark.skipif(not DATA_DIR.exists(), reason="recorded Xsens data not present")
+@pytest.mark.skipif(not DATA_DIR.exists(), reason=DATA_MISSING)
 @pytest.mark.parametrize("take", range(1, 7))
 def test_recorded_motion_is_tracked_within_bounds(robot, take):
     reference = retarget(read_xsens_segment_csv(DATA_DIR / f"p{take}.csv"), robot)

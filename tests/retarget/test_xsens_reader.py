@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from mvn_streams import DATA_DIR, human, write_segment_csv
+from mvn_streams import DATA_DIR, DATA_MISSING, human, write_segment_csv
 from scipy.spatial.transform import Rotation
 
 from teleoplog.errors import ConfigError, ImportFormatError
@@ -60,7 +60,7 @@ def test_binary_file_and_bad_rate(tmp_path):
         read_xsens_segment_csv(path, rate_hz=0.0)
 
 
-@pytest.mark.skipif(not DATA_DIR.exists(), reason="recorded Xsens data not present")
+@pytest.mark.skipif(not DATA_DIR.exists(), reason=DATA_MISSING)
 @pytest.mark.parametrize("take", range(1, 7))
 def test_recorded_files(take):
     path = DATA_DIR / f"p{take}.csv"
