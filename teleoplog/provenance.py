@@ -1,7 +1,9 @@
 """How an output was made: tool version, inputs with their hashes, configuration, seed.
 
 Stored in every output's ``provenance`` metadata record. Deliberately free of wall-clock
-times and host names, so that the same inputs and seed give byte-identical files.
+times, host names and the machine's folders, so that the same inputs and seed give
+byte-identical files wherever they are run: an input is named by its file name and
+SHA-256, and by its path only when given relative (as the command was typed).
 """
 
 from __future__ import annotations
@@ -25,18 +27,38 @@ def file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
+class Provenance(dict):
+    """A provenance record, a dict as stored, that also remembers where its inputs are on
+    this machine (``input_paths``, never stored) for the writer's check that an output
+    does not replace one of them."""
+
+    def __init__(self, record: Mapping[str, Any], input_paths: Iterable[Path] = ()) -> None:
+        super().__init__(record)
+        self.input_paths = tuple(Path(p) for p in input_paths)
+
+
+def input_record(path: Path | str) -> dict[str, str]:
+    """How an input is named in a provenance record: file name, path if relative, hash."""
+    path = Path(path)
+    named = {"name": path.name}
+    if not path.is_absolute():
+        named["path"] = path.as_posix()
+    return named | {"sha256": file_sha256(path)}
+
+
 def provenance(
     command: str,
     config: Mapping[str, Any] | None = None,
     inputs: Iterable[Path] = (),
     seed: int | None = None,
-) -> dict[str, Any]:
+) -> Provenance:
     """The provenance record of an output."""
-    return {
+    inputs = [Path(p) for p in inputs]
+    return Provenance({
         "tool": "teleoplog",
         "version": __version__,
         "command": command,
         "config": dict(config or {}),
-        "inputs": [{"path": str(p), "sha256": file_sha256(Path(p))} for p in inputs],
+        "inputs": [input_record(p) for p in inputs],
         "seed": seed,
-    }
+    }, inputs)

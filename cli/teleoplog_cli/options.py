@@ -8,13 +8,21 @@ import click
 
 
 def output_file(_ctx: click.Context, _param: click.Parameter, value: str | None) -> Path | None:
-    """An ``--out`` (or ``--rrd``) that names a file: refused if it ends in a separator or
-    is a folder (the TeleoplogError becomes the usual one-line error)."""
+    """An ``--out`` (or ``--rrd``) that names a file: refused if it ends in a separator, is
+    a folder or is in a folder that does not exist (a typo in the folder's name would
+    otherwise make folders; the TeleoplogError becomes the usual one-line error)."""
     if value is None:
         return None
     from teleoplog.atomic import check_output_file
+    from teleoplog.errors import ConfigError
 
-    return check_output_file(value)
+    path = check_output_file(value)
+    folder = path.parent
+    if not folder.is_dir():
+        state = "is not a folder" if folder.exists() else "does not exist"
+        raise ConfigError(f"the folder {folder} of the output {path.name} {state}; "
+                          f"create it first")
+    return path
 
 
 def apply_options(function, options: list):

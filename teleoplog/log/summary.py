@@ -52,8 +52,55 @@ def format_summary(summary: dict[str, Any]) -> str:
         rate = f"{topic['rate_hz']:.1f} Hz" if topic["rate_hz"] else "-"
         lines.append(f"  {name:<{name_width}} {topic['type']:<{type_width}} "
                      f"{topic['count']:>7}  {rate}")
-    demo = summary["metadata"].get("demonstration")
+    metadata = summary["metadata"]
+    demo = metadata.get("demonstration")
     if demo:
         keys = ("dataset", "task", "split", "repetition")
         lines.append("  " + "  ".join(f"{k}={demo[k]}" for k in keys if k in demo))
+    made_by = metadata.get("provenance")
+    if isinstance(made_by, dict):
+        lines.extend(_provenance_lines(made_by))
+    replay = metadata.get("replay")
+    if isinstance(replay, dict) and "ticks" in replay:
+        modes = ", ".join(f"{m} {n}" for m, n in (replay.get("modes") or {}).items())
+        lines.append(f"  replay: {replay['ticks']} ticks, task {replay.get('task')}"
+                     + (f", modes: {modes}" if modes else ""))
+    others = [name for name in metadata if name not in ("demonstration", "provenance")
+              and not (name == "replay" and isinstance(replay, dict) and "ticks" in replay)]
+    if others:
+        lines.append(f"  other metadata: {', '.join(others)} (--json shows them)")
     return "\n".join(lines)
+
+
+def _provenance_lines(record: dict[str, Any]) -> list[str]:
+    """How the log was made: command, seed, inputs (name and hash prefix) and the
+    configuration as ``key=value`` (nested keys dotted), wrapped at 100 columns."""
+    seed = "" if record.get("seed") is None else f", seed {record['seed']}"
+    lines = [f"  made by: {record.get('tool', '?')} {record.get('version', '?')} "
+             f"{record.get('command', '?')}{seed}"]
+    inputs = [f"{i.get('path') or i.get('name')} ({str(i.get('sha256', ''))[:12]})"
+              for i in record.get("inputs") or [] if isinstance(i, dict)]
+    if inputs:
+        lines.append(f"  inputs: {', '.join(inputs)}")
+    settings = [f"{key}={value}" for key, value in _flatten(record.get("config") or {})
+                if value is not None]
+    line = "  config:"
+    for setting in settings:
+        if len(line) + 1 + len(setting) > 100 and line.strip() != "config:":
+            lines.append(line)
+            line = "         "
+        line += f" {setting}"
+    if settings:
+        lines.append(line)
+    return lines
+
+
+def _flatten(config: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    """``{"a": {"b": 1}}`` as ``[("a.b", 1)]``, keys in their order."""
+    items: list[tuple[str, Any]] = []
+    for key, value in config.items():
+        if isinstance(value, dict):
+            items.extend(_flatten(value, f"{prefix}{key}."))
+        else:
+            items.append((f"{prefix}{key}", value))
+    return items

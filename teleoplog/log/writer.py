@@ -48,10 +48,13 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def check_not_an_input(path: Path, metadata: Mapping[str, Mapping[str, Any]] | None) -> None:
-    """Refuse to write over a file that the output's provenance lists as an input."""
+    """Refuse to write over a file that the output's provenance lists as an input (where
+    they are on this machine, or the relative paths the record holds)."""
     record = (metadata or {}).get("provenance") or {}
+    places = [str(p) for p in getattr(record, "input_paths", ())]
     for source in record.get("inputs", []) if isinstance(record, Mapping) else []:
-        where = source.get("path") if isinstance(source, Mapping) else None
+        places.append(source.get("path") if isinstance(source, Mapping) else None)
+    for where in places:
         if where and (_same_file(path, Path(where))
                       or path.resolve() == Path(where).resolve()):
             raise ConfigError(f"the output {path} would replace its input {where}; "

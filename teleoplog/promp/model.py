@@ -123,11 +123,7 @@ class ProMPModel:
         path = Path(path)
         if not path.is_file():
             raise ModelError(f"model file not found: {path}")
-        try:
-            with np.load(path, allow_pickle=False) as archive:
-                arrays = {name: archive[name] for name in archive.files}
-        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as error:
-            raise ModelError(f"{path}: not a teleoplog model file ({error})") from None
+        arrays = _read_archive(path)
         try:
             return _from_arrays(arrays)
         except ModelError as error:
@@ -135,6 +131,35 @@ class ProMPModel:
         except (KeyError, TypeError, ValueError, json.JSONDecodeError) as error:
             raise ModelError(f"{path}: malformed model file ({type(error).__name__}: "
                              f"{error})") from None
+
+
+ZIP_MAGICS = (b"PK\x03\x04", b"PK\x05\x06")
+"""How a ``.npz`` archive (a zip file, empty or not) begins."""
+
+
+def _read_archive(path: Path) -> dict[str, np.ndarray]:
+    """The arrays of a model file, never unpickling anything; ModelError in teleoplog's own
+    words (numpy's would suggest loading the file unsafely)."""
+    not_a_model = f"{path}: not a teleoplog model file"
+    try:
+        with open(path, "rb") as stream:
+            magic = stream.read(4)
+    except OSError as error:
+        raise ModelError(f"{path}: cannot read the model file ({error.strerror})") from None
+    if magic not in ZIP_MAGICS:
+        raise ModelError(f"{not_a_model} (not an .npz archive: `teleoplog train` writes "
+                         f"one)") from None
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            return {name: archive[name] for name in archive.files}
+    except ValueError as error:
+        if "pickle" in str(error) or "Object arrays" in str(error):
+            raise ModelError(f"{not_a_model} (it holds Python objects; a model holds "
+                             f"plain arrays only, and teleoplog never runs code from a "
+                             f"file)") from None
+        raise ModelError(f"{not_a_model} (an unreadable array in the archive)") from None
+    except (zipfile.BadZipFile, OSError, EOFError):
+        raise ModelError(f"{not_a_model} (a damaged or truncated .npz archive)") from None
 
 
 def _from_arrays(arrays: dict[str, np.ndarray]) -> ProMPModel:

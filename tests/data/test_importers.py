@@ -115,7 +115,7 @@ def test_andydata_round_trip_with_split_folders(generated: Path, tmp_path: Path)
     assert (info["source"], info["source_task"], info["source_number"]) == (
         "andydata", "reach_bottle_table", "10")
     inputs = reader.metadata_value("provenance", "inputs")
-    assert [Path(i["path"]).name for i in inputs] == ["10.csv", "p10.csv", "c10.csv"]
+    assert [i["name"] for i in inputs] == ["10.csv", "p10.csv", "c10.csv"]
     assert all(len(i["sha256"]) == 64 for i in inputs)
 
 
@@ -570,4 +570,4 @@ def test_rosbag_several_bags_numbered_per_task(tmp_path: Path) -> None:
     counts = [LogReader(p).topics()[ROBOT_JOINT_STATES].count for p in written]
     assert counts == [6, 8, 6]
     inputs = LogReader(written[1]).metadata_value("provenance", "inputs")
-    assert sorted(Path(i["path"]).name for i in inputs) == ["metadata.yaml", "two.db3"]
+    assert sorted(i["name"] for i in inputs) == ["metadata.yaml", "two.db3"]

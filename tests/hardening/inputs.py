@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import os
+import pickle
 import subprocess
 import sys
 from dataclasses import dataclass, field, replace
@@ -187,6 +188,13 @@ def make_models(folder: Path) -> dict[str, Path]:
     np.savez(pickled_header, **{**arrays, "header": np.array([header], dtype=object)})
     not_a_model = folder / "not_a_model.npz"
     not_a_model.write_bytes(b"PK\x03\x04 this is not a zip archive")
+    text = folder / "text.npz"
+    text.write_text("weights: 1 2 3\n")
+    npy = folder / "npy.npz"  # a single .npy array under a model's name
+    np.save(npy.with_suffix(".npy"), np.zeros(3))
+    npy.with_suffix(".npy").rename(npy)
+    pickled_dict = folder / "pickle.npz"
+    pickled_dict.write_bytes(pickle.dumps({"header": "teleoplog"}))
     hands_only = folder / "hands_only.npz"  # a real model of the hands' 6 channels
     hands = tuple(c for c in demos[0].channels if "hand" in c)
     train_model([replace(d, values=d.on_channels(hands), channels=hands) for d in demos],
@@ -194,7 +202,7 @@ def make_models(folder: Path) -> dict[str, Path]:
                 ).save(hands_only)
     return {"good": good, "newer": newer, "object_array": pickled,
             "object_header": pickled_header, "not_a_model": not_a_model,
-            "hands_only": hands_only}
+            "text": text, "npy": npy, "pickle": pickled_dict, "hands_only": hands_only}
 
 
 # -- human (Xsens) and joint logs -----------------------------------------------------------

@@ -135,6 +135,12 @@ CASES: list[tuple[str, list[str], str]] = [
      "not a teleoplog model"),
     ("replay-model-not-npz", ["replay", "{log:good}", "--model", "{model:not_a_model}",
                               "--no-ik", "--out", "OUT"], "not a teleoplog model"),
+    ("replay-model-text-file", ["replay", "{log:good}", "--model", "{model:text}", "--no-ik",
+                                "--out", "OUT"], "not a teleoplog model"),
+    ("replay-model-npy-file", ["replay", "{log:good}", "--model", "{model:npy}", "--no-ik",
+                               "--out", "OUT"], "not a teleoplog model"),
+    ("replay-model-pickle-file", ["replay", "{log:good}", "--model", "{model:pickle}",
+                                  "--no-ik", "--out", "OUT"], "not a teleoplog model"),
     ("replay-model-missing", ["replay", "{log:good}", "--model", "{file:missing}", "--no-ik",
                               "--out", "OUT"], "model file not found"),
     ("replay-promp-without-model", ["replay", "{log:good}", "--no-ik", "--out", "OUT"],
@@ -362,6 +368,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, sources, args, word):
     assert isinstance(result.exception, SystemExit), result.exception
     line = assert_one_error_line(result.stderr)
     assert word in line, line
+    assert "allow_pickle" not in line and "unsafely" not in line, line  # our words, not numpy's
     assert no_outputs(out), sorted(p.name for p in out.rglob("*")) if out.is_dir() else out
     assert not any(tmp_path.rglob("*.partial"))
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from click.testing import CliRunner
 
+from teleoplog.log import LogReader
 from teleoplog_cli.main import cli
 from tests.hardening.inputs import SAMPLES, write_segment_csv
 
@@ -50,6 +51,34 @@ def test_batch_replay_is_byte_identical_for_any_worker_count_and_to_replay(tmp_p
     _run("replay", source / "pick_low" / "0.mcap", "--model", model, "--out", other,
          *OPTIONS[:1], *OPTIONS[3:], "--seed", "8")
     assert other.read_bytes() != one["pick_low/0.mcap"]
+
+
+def test_a_replay_is_byte_identical_wherever_its_inputs_are(tmp_path, models, monkeypatch):
+    """The provenance names the inputs by file name and hash (and by the path typed, when
+    relative), not by this machine's folders: the same files replayed in two folders, by
+    absolute paths or from inside each folder, give the same bytes."""
+    outputs = []
+    for place in ("here", "there/deeper"):
+        folder = tmp_path / place
+        folder.mkdir(parents=True)
+        shutil.copy(LOGS[0], folder / "motion.mcap")
+        shutil.copy(models["good"], folder / "model.npz")
+        _run("replay", folder / "motion.mcap", "--model", folder / "model.npz", "--out",
+             folder / "absolute.mcap", *OPTIONS)
+        monkeypatch.chdir(folder)
+        _run("replay", "motion.mcap", "--model", "model.npz", "--out", "relative.mcap",
+             *OPTIONS)
+        outputs.append([(folder / f"{name}.mcap").read_bytes()
+                        for name in ("absolute", "relative")])
+    assert outputs[0] == outputs[1]
+    named = LogReader(tmp_path / "here" / "absolute.mcap").metadata_value("provenance",
+                                                                          "inputs")
+    assert [(i["name"], "path" in i) for i in named] == [("motion.mcap", False),
+                                                         ("model.npz", False)]
+    typed = LogReader(tmp_path / "here" / "relative.mcap").metadata_value("provenance",
+                                                                          "inputs")
+    assert [i["path"] for i in typed] == ["motion.mcap", "model.npz"]
+    assert [i["sha256"] for i in typed] == [i["sha256"] for i in named]
 
 
 def test_imports_and_training_are_byte_identical(tmp_path):

@@ -22,6 +22,8 @@ from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog_cli.main import cli
 from tests.hardening.inputs import SAMPLES, split_stderr
 
+ROOT = Path(__file__).resolve().parents[2]
+
 
 def run(*args: object) -> Result:
     """The click group in-process (fast; the same error handling as the entry point)."""
@@ -116,3 +118,19 @@ def test_an_output_file_named_like_a_folder_is_refused(tmp_path, human_logs, how
     after = list(tmp_path.iterdir())
     assert after == ([] if how == "trailing-separator" else [tmp_path / "rtdir"])
     assert all(p.is_dir() and not any(p.iterdir()) for p in after)
+
+
+@pytest.mark.parametrize("command", ["view", "replay", "train", "track", "simulate"])
+def test_an_output_file_in_a_missing_folder_is_refused_and_no_folder_made(tmp_path, command):
+    """`view --rrd /missing/dir/a.rrd` made the folders: an output file's folder must exist
+    (a typo in it would otherwise make folders), as for every output file."""
+    replayed = ROOT / "sample_logs" / "golden" / "bottle_promp_ik.mcap"
+    motion = SAMPLES / "test" / "pick_low" / "0.mcap"
+    out = tmp_path / "missing" / "dir" / "a"
+    args = {"view": ["view", replayed, "--rrd", f"{out}.rrd"],
+            "replay": ["replay", motion, "--predictor", "delayed", "--out", f"{out}.mcap"],
+            "train": ["train", SAMPLES / "train", "--out", f"{out}.npz"],
+            "track": ["track", motion, "--out", f"{out}.mcap"],
+            "simulate": ["simulate", motion, "--out", f"{out}.mcap"]}[command]
+    _one_error(run(*args), "does not exist; create it first")
+    assert not (tmp_path / "missing").exists()

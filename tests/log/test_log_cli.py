@@ -52,6 +52,19 @@ def test_info_text(goals: Path) -> None:
                                 str(count), "100.0", "Hz"]
     assert lines[2].split() == ["dataset=goals", "task=reach_bottle_table", "split=train",
                                 "repetition=0"]
+    assert lines[3] == "  made by: teleoplog 0.1.0 record synth, seed 0"
+
+
+def test_info_text_shows_a_replay_outputs_provenance_and_configuration() -> None:
+    log = ROOT / "sample_logs" / "golden" / "bottle_promp_ik.mcap"
+    result = _run("info", log)
+    assert result.exit_code == 0, result.output
+    text = result.stdout
+    made_by = LogReader(log).metadata_value("provenance", "config")
+    assert "  made by: teleoplog " in text and " replay, seed 0" in text
+    assert "  inputs: " in text and "5.mcap (" in text
+    assert f"forward_delay={made_by['forward_delay']}" in text and "ik=True" in text
+    assert "  replay: " in text and " ticks, task reach_bottle_table, modes: " in text
 
 
 def test_info_json(goals: Path) -> None:

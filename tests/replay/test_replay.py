@@ -38,7 +38,8 @@ def test_output_holds_every_stream_with_provenance(compensated, test_log):
     provenance = reader.metadata_value("provenance", "config")
     assert provenance["seed"] == 3 and provenance["forward_delay"] == "paper:tau_fd=0.75"
     inputs = reader.metadata_value("provenance", "inputs")
-    assert inputs[0]["path"] == str(test_log) and len(inputs[0]["sha256"]) == 64
+    assert inputs[0]["name"] == test_log.name and len(inputs[0]["sha256"]) == 64
+    assert "path" not in inputs[0]  # given absolute: this machine's folders are not recorded
     packets = reader.columns(tp.RECEIVED_PACKETS)
     sent = reader.columns(tp.OPERATOR_REFERENCE)
     assert packets.values.shape[1] == len(REFERENCE_CHANNELS)
