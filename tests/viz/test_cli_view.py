@@ -54,6 +54,7 @@ def test_default_output_is_beside_the_input_and_spawn_without_display_says_so(
 
 def test_rrd_option_and_same_input_same_recording_id(tmp_path, replay_noik, read_rrd):
     a, b = tmp_path / "a" / "one.rrd", tmp_path / "two.rrd"
+    a.parent.mkdir()  # an output file's folder must exist (tests/hardening/test_outputs.py)
     assert _run(str(replay_noik), "--rrd", str(a)).exit_code == 0
     assert _run(str(replay_noik), "--rrd", str(b)).exit_code == 0
     ids = {read_rrd(p).reader.recordings()[0].recording_id for p in (a, b)}

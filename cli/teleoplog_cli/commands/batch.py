@@ -15,7 +15,7 @@ import click
 
 from teleoplog_cli.lazy import LazyGroup
 from teleoplog_cli.options import apply_options
-from teleoplog_cli.progress import progress_bar
+from teleoplog_cli.progress import StageProgress
 
 BATCH_MODULES = {"replay": "replay", "retarget": "control", "track": "control"}
 """`batch` subcommand -> its module in teleoplog_cli/commands/ (listed in BATCH_COMMANDS)."""
@@ -52,9 +52,10 @@ def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], 
 
     check_workers(workers)
     jobs = plan_jobs(find_logs(paths), list(paths), out, options)
-    with progress_bar(f"batch {name}", len(jobs)) as bar:
+    with StageProgress(announce=False) as progress:
+        progress.stage(f"batch {name}: {len(jobs)} logs", len(jobs))
         results = run_jobs(job, jobs, workers=workers, scheduler=scheduler, force=force,
-                           on_result=lambda _result: bar.update(1), complete=is_complete_log)
+                           on_result=lambda _result: progress.step(), complete=is_complete_log)
     for result in results:
         message = warning(result.job.source, result.value) if warning and result.value else None
         if message:

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
 
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
-from teleoplog_cli.progress import new_bar
+from teleoplog_cli.progress import StageProgress
 
 
 @click.command("eval")
@@ -78,10 +77,11 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         ahead=AheadConfig(horizons_s=horizon_values),
         lstm=None if no_lstm else LSTMConfig(epochs=lstm_epochs, n_seeds=lstm_seeds),
         sweep_s=parse_sweep(sweep) if sweep else (), sweep_limit=sweep_limit)
-    progress = _Progress()
-    report = run_evaluation(paths, model, config, out_dir=out, train_paths=train_paths or None,
-                            on_stage=progress.on_stage, tick=progress.tick)
-    progress.finish()
+    progress = StageProgress()
+    with progress:
+        report = run_evaluation(paths, model, config, out_dir=out,
+                                train_paths=train_paths or None, on_stage=progress.stage,
+                                tick=progress.step)
     if out is not None:
         for path in write_report(report, out):
             progress.echo(f"wrote {path}")
@@ -93,34 +93,6 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         click.echo(report.format_csv(), nl=False)
     else:
         click.echo(report.format_text(), nl=False)
-
-
-class _Progress:
-    """Stage lines on stderr (as `demo` prints them: a long evaluation says what it is
-    doing), a progress bar and the files written only for a person at a terminal."""
-
-    def __init__(self) -> None:
-        self.bar = None
-        self.shown = sys.stderr.isatty()
-
-    def echo(self, text: str) -> None:
-        if self.shown:
-            click.echo(text, err=True)
-
-    def finish(self) -> None:
-        if self.bar is not None:
-            self.bar.render_finish()
-            self.bar = None
-
-    def on_stage(self, label: str, total: int) -> None:
-        self.finish()
-        click.echo(label, err=True)
-        if total:
-            self.bar = new_bar(total)
-
-    def tick(self) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
 
 
 @click.command("results")
@@ -144,9 +116,8 @@ def results_command(out: Path, work: Path, sample_logs: Path | None, workers: in
     logs = sample_logs or sample_logs_dir()
     config = (ResultsConfig.quick(logs, work, workers) if quick
               else ResultsConfig(logs, work, workers))
-    progress = _Progress()
-    path = generate_results(out, config, progress.on_stage, progress.tick)
-    progress.finish()
+    with StageProgress() as progress:
+        path = generate_results(out, config, progress.stage, progress.step)
     click.echo(f"wrote {path}")
 
 

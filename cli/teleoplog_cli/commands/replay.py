@@ -10,7 +10,7 @@ import click
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 from teleoplog_cli.commands.batch import batch_options, run_batch
 from teleoplog_cli.options import apply_options, output_file
-from teleoplog_cli.progress import new_bar, progress_bar
+from teleoplog_cli.progress import StageProgress
 
 
 def replay_options(function):
@@ -87,12 +87,15 @@ def replay(ctx: click.Context, log: Path, out: Path, as_json: bool, **options) -
 
     model = options["model"]
     config = _config(options, ctx)
-    with progress_bar("replay", 1) as bar:
-        def progress(done: int, total: int) -> None:
-            bar.length = total
-            bar.update(done - bar.pos)
+    with StageProgress(announce=False) as progress:
+        progress.stage(f"replay {log.name}: ticks")
 
-        _, summary = replay_log(log, out, model, config, progress)
+        def on_tick(done: int, total: int) -> None:
+            if total != progress.total:
+                progress.set_total(total)
+            progress.step(done - progress.done)
+
+        _, summary = replay_log(log, out, model, config, on_tick)
     fell = fall_warning(log, summary)
     if fell:
         click.echo(f"teleoplog: warning: {fell}", err=True)
@@ -164,21 +167,9 @@ def demo(out: Path, workers: int, seed: int) -> None:
     from teleoplog.analysis.tables import format_table_s2
     from teleoplog.demo import run_demo
 
-    bar_holder: dict = {}
-
-    def on_stage(label: str, total: int) -> None:
-        if "bar" in bar_holder:
-            bar_holder["bar"].render_finish()
-        click.echo(label, err=True)
-        if total:
-            bar_holder["bar"] = new_bar(total)
-
-    def progress(_result) -> None:
-        bar_holder["bar"].update(1)
-
-    result = run_demo(out, workers=workers, seed=seed, progress=progress, on_stage=on_stage)
-    if "bar" in bar_holder:
-        bar_holder["bar"].render_finish()
+    with StageProgress() as progress:
+        result = run_demo(out, workers=workers, seed=seed,
+                          progress=lambda _result: progress.step(), on_stage=progress.stage)
     click.echo(format_table_s2(result.table, "Feedback RMS against the non-delayed motion "
                                f"(mean round trip 1.5 s, {result.motions} test motions)"))
     click.echo(_operator_line(result))
