@@ -29,6 +29,8 @@ from tempfile import TemporaryDirectory
 
 import numpy as np
 
+from teleoplog.atomic import leftover_partials
+
 ROOT = Path(__file__).resolve().parents[1]
 NAMES = tuple(f"ch{i}" for i in range(20))
 """20 channels, as the reference vector (182-byte DATA packets)."""
@@ -253,12 +255,12 @@ def kill_mid_stream(out: Path, flush_interval_s: float, kill_after_s: float,
         if recorder.process.poll() is None:
             recorder.process.kill()
         recorder.process.communicate()
-    partial = out.with_name(out.name + ".partial")
+    partials = leftover_partials(out)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        seqs = read_packets(partial).seq.tolist() if partial.exists() else []
+        seqs = read_packets(partials[0]).seq.tolist() if len(partials) == 1 else []
     return KillReport(sent_before, len(seqs), seqs == list(range(len(seqs))), out.exists(),
-                      partial.exists())
+                      len(partials) == 1)
 
 
 def _row(name: str, value: float, unit: str) -> dict:

@@ -31,7 +31,8 @@ from typing import Any
 from threadpoolctl import threadpool_limits
 
 from teleoplog.errors import ConfigError, TeleoplogError
-from teleoplog.log.writer import partial_path
+from teleoplog.log.writer import partial_paths
+from teleoplog.output_lock import OutputLock
 
 WORKER_STOP_TIMEOUT_S = 5.0
 """How long a terminated worker may take to unwind its job before it is killed."""
@@ -162,8 +163,16 @@ def _remove_partials(jobs: Sequence[Job]) -> None:
     """Remove what interrupted jobs may have left: never taken for a whole output (only the
     final name is), but not worth keeping either; a re-run redoes those jobs."""
     for job in jobs:
-        with contextlib.suppress(OSError):
-            partial_path(job.target).unlink(missing_ok=True)
+        try:
+            lock = OutputLock(job.target)  # no one is writing it: what is left is waste
+        except TeleoplogError:
+            continue  # another process writes it now: its temporary file is its own
+        try:
+            for partial in partial_paths(job.target):
+                with contextlib.suppress(OSError):
+                    partial.unlink()
+        finally:
+            lock.release()
 
 
 def grouped_by_source(jobs: Sequence[Job], workers: int) -> list[Job]:

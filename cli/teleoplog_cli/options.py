@@ -6,13 +6,24 @@ from pathlib import Path
 
 import click
 
-from teleoplog.atomic import check_output_file
+from teleoplog.atomic import check_output_file, prepare_output_folder
+from teleoplog.output_lock import OutputLock
 
 
-def output_file(_ctx: click.Context, _param: click.Parameter, value: str | None) -> Path | None:
-    """An ``--out`` (or ``--rrd``) that names a file: refused if it ends in a separator or
-    is a folder (the TeleoplogError becomes the usual one-line error)."""
-    return None if value is None else check_output_file(value)
+def output_file(ctx: click.Context, _param: click.Parameter, value: str | None) -> Path | None:
+    """An ``--out`` (or ``--rrd``) that names a file: refused if it ends in a separator, is
+    a folder or a symbolic link (the TeleoplogError becomes the usual one-line error).
+
+    Its lock is taken at once, for as long as the command runs: a second command writing
+    the same file is refused when it starts (naming this one's PID), not after its work;
+    the writer inside the command joins this lock."""
+    if value is None:
+        return None
+    path = check_output_file(value)
+    prepare_output_folder(path)
+    lock = OutputLock(path, shared=True)
+    ctx.call_on_close(lock.release)
+    return path
 
 
 def apply_options(function, options: list):

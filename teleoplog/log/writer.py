@@ -1,7 +1,9 @@
 """MCAP writer: profile ``ros2``, CDR messages, ``ros2msg`` schemas, zstd chunks.
 
-The file is written to ``<name>.partial`` beside the target, flushed to disk (fsync) and
-renamed into place by :meth:`LogWriter.close`, so a crash or a power cut never leaves a
+The file is written to a temporary ``.<name>.<pid>.<random>.partial`` beside the target
+(created exclusively, never through a link, under the output's lock: see
+:mod:`teleoplog.atomic`), flushed to disk (fsync) and renamed into place by
+:meth:`LogWriter.close`, so a crash or a power cut never leaves a
 half file that looks whole; the partial file is still readable (see
 :mod:`teleoplog.log.reader`) up to its last chunk. An output never replaces one of its
 own inputs (those its ``provenance`` record lists).
@@ -18,18 +20,19 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from teleoplog import __version__, strict_json
+from teleoplog.atomic import AtomicFile, leftover_partials
 from teleoplog.errors import ConfigError
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
+from teleoplog.output_lock import OutputLock
 
 LIBRARY = f"teleoplog {__version__}"
 DEFAULT_CHUNK_SIZE = 1024 * 1024
-PARTIAL_SUFFIX = ".partial"
 
-
-def partial_path(path: Path) -> Path:
-    """Where a log is written before it is complete."""
-    return path.with_name(path.name + PARTIAL_SUFFIX)
+def partial_paths(path: Path) -> list[Path]:
+    """The unfinished files writers of ``path`` left beside it (see
+    :func:`teleoplog.atomic.leftover_partials`)."""
+    return leftover_partials(path)
 
 
 def metadata_strings(values: Mapping[str, Any]) -> dict[str, str]:
@@ -58,25 +61,13 @@ def check_not_an_input(path: Path, metadata: Mapping[str, Mapping[str, Any]] | N
                               "write it somewhere else")
 
 
-def _fsync_directory(directory: Path) -> None:
-    """Make a rename in ``directory`` durable (best effort: not every system allows it)."""
-    try:
-        handle = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(handle)
-    except OSError:
-        pass
-    finally:
-        os.close(handle)
-
-
 class LogWriter:
     """Write a teleoplog MCAP log; use as a context manager.
 
     On a clean exit the partial file is renamed to ``path``; on an exception it is
     removed unless ``keep_partial=True`` (live recordings keep what they captured).
+    The output's lock is taken for as long as the file is written, or is ``lock`` (the
+    caller's, on the same path).
     """
 
     def __init__(
@@ -86,24 +77,31 @@ class LogWriter:
         chunk_size: int = DEFAULT_CHUNK_SIZE,
         metadata: Mapping[str, Mapping[str, Any]] | None = None,
         keep_partial: bool = False,
+        lock: OutputLock | None = None,
     ) -> None:
         self.path = Path(path)
-        self.partial = partial_path(self.path)
         self.keep_partial = keep_partial
         if self.path.is_dir():
             raise ConfigError(f"the output {self.path} is a folder; give a file name")
         check_not_an_input(self.path, metadata)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._stream: IO[bytes] = open(self.partial, "wb")  # noqa: SIM115 - closed in close()
-        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
-        self._writer.start(profile="ros2", library=LIBRARY)
+        self._output = AtomicFile(self.path, keep_on_error=keep_partial, lock=lock)
+        self.partial = self._output.temporary
+        self._stream: IO[bytes] = self._output.stream
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._sequence: dict[str, int] = {}
         self._closed = False
         self.message_count = 0
-        for name, values in (metadata or {}).items():
-            self.add_metadata(name, values)
+        try:
+            self._writer = Writer(self._stream, chunk_size=chunk_size,
+                                  compression=CompressionType.ZSTD)
+            self._writer.start(profile="ros2", library=LIBRARY)
+            for name, values in (metadata or {}).items():
+                self.add_metadata(name, values)
+        except BaseException:
+            self._closed = True
+            self._output.abort()
+            raise
 
     # -- records -------------------------------------------------------------------
     def _channel(self, topic: str, typename: str) -> int:
@@ -181,18 +179,13 @@ class LogWriter:
     def close(self) -> Path:
         """Finish the file (summary, footer) and rename it into place."""
         if not self._closed:
-            self._writer.finish()
-            self._stream.flush()
-            os.fsync(self._stream.fileno())  # the bytes are on disk before the name says so
-            self._stream.close()
             self._closed = True
             try:
-                os.replace(self.partial, self.path)
-            except OSError:
-                if not self.keep_partial:
-                    self.partial.unlink(missing_ok=True)
+                self._writer.finish()
+            except BaseException:
+                self._output.abort()
                 raise
-            _fsync_directory(self.path.parent)
+            self._output.commit()  # fsync, rename into place, release the lock
         return self.path
 
     def abort(self) -> None:
@@ -204,9 +197,7 @@ class LogWriter:
             if self.keep_partial:
                 self._writer.flush()
         finally:
-            self._stream.close()
-            if not self.keep_partial:
-                self.partial.unlink(missing_ok=True)
+            self._output.abort()
 
     def __enter__(self) -> LogWriter:
         return self

@@ -42,10 +42,11 @@ from teleoplog.log import LogWriter
 from teleoplog.log.packet_template import PacketTemplate
 from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog.log.types import PACKET
-from teleoplog.log.writer import DEFAULT_CHUNK_SIZE, partial_path
+from teleoplog.log.writer import DEFAULT_CHUNK_SIZE, partial_paths
 from teleoplog.net.address import LOOPBACK, udp_socket
 from teleoplog.net.rxstamp import DatagramReader
 from teleoplog.net.wire import MAX_DATAGRAM_BYTES, DataPacket, MalformedPacket, decode_packet
+from teleoplog.output_lock import OutputLock
 from teleoplog.provenance import PROVENANCE, provenance
 
 DEFAULT_FLUSH_INTERVAL_S = 1.0
@@ -106,50 +107,14 @@ def check_recording_target(out: Path) -> None:
     file a killed recorder left (which holds what it had flushed), unless told to
     (``overwrite``, the CLI's ``--force``). An ``out`` naming a folder is refused before,
     as for every output (:func:`teleoplog.atomic.check_output_file`)."""
-    if out.exists():
+    if os.path.lexists(out):
         raise ConfigError(f"{out} exists: a recording never replaces a file; give another "
                           f"--out, or --force to replace it")
-    partial = partial_path(out)
-    if partial.exists():
-        raise ConfigError(f"{partial} holds an unfinished recording (its recorder was "
+    left = partial_paths(out)
+    if left:
+        raise ConfigError(f"{left[0]} holds an unfinished recording (its recorder was "
                           f"stopped before it finished); move it away, or --force to "
-                          f"replace it")
-
-
-class RecordingLock:
-    """An exclusive lock on an output path for as long as a recorder records to it.
-
-    A live recording cannot be made again, so no other recorder may write to the same
-    file meanwhile, even told to replace it (``--force``): it would truncate the
-    ``.partial`` file the running one is writing. The lock is ``flock`` on a hidden
-    ``.NAME.lock`` beside the output, released (and the file removed) on release or when
-    the process ends however it ends.
-    """
-
-    def __init__(self, out: Path) -> None:
-        import fcntl
-
-        self.path = out.with_name(f".{out.name}.lock")
-        try:
-            self._fd: int | None = os.open(self.path, os.O_CREAT | os.O_RDWR, 0o666)
-        except OSError as error:
-            raise ConfigError(f"cannot write beside {out}: {error.strerror or error}") from None
-        try:
-            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(self._fd)
-            self._fd = None
-            raise ConfigError(f"{out} is being recorded by another running recorder; give "
-                              "another --out") from None
-
-    def release(self) -> None:
-        """Remove the lock file and release the lock (idempotent)."""
-        if self._fd is None:
-            return
-        with contextlib.suppress(OSError):
-            os.unlink(self.path)
-        os.close(self._fd)
-        self._fd = None
+                          f"record anyway")
 
 
 class UdpRecorder:
@@ -167,7 +132,7 @@ class UdpRecorder:
         if max_unnamed < 0:
             raise ConfigError("max_unnamed cannot be negative")
         self.out = check_output_file(out)
-        self._lock = RecordingLock(self.out)  # even with overwrite: never a live recording's
+        self._lock = OutputLock(self.out)  # even with overwrite: never a live recording's
         try:
             if not overwrite:
                 check_recording_target(self.out)
@@ -230,7 +195,7 @@ class UdpRecorder:
         metadata = {PROVENANCE: provenance("record udp", settings)}
         try:
             with LogWriter(self.out, chunk_size=self.chunk_size, metadata=metadata,
-                           keep_partial=True) as writer:
+                           keep_partial=True, lock=self._lock) as writer:
                 if on_start is not None:
                     on_start()
                 self._loop(writer, duration_s)

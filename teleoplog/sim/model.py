@@ -27,13 +27,13 @@ import hashlib
 import json
 import os
 import re
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from teleoplog.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.errors import ConfigError, ModelError
 from teleoplog.sim._mujoco import mujoco
 from teleoplog.sim.joints import CONTROLLED_JOINTS
@@ -412,13 +412,6 @@ def default_cache_dir() -> Path:
     return Path(base) / "teleoplog" / "sim"
 
 
-def _write_atomically(target: Path, data: bytes) -> None:
-    handle, temporary = tempfile.mkstemp(dir=target.parent, suffix=".tmp")
-    with os.fdopen(handle, "wb") as stream:
-        stream.write(data)
-    os.replace(temporary, target)
-
-
 def _load_or_compile(config: ModelConfig, cache_dir: Path | None) -> tuple[mujoco.MjModel, float]:
     """The compiled model, from ``cache_dir`` when a valid cached copy is there.
 
@@ -438,14 +431,14 @@ def _load_or_compile(config: ModelConfig, cache_dir: Path | None) -> tuple[mujoc
         except (ValueError, KeyError, OSError):
             pass  # a stale or broken cache entry: rebuild it
     model, floor_height = _compile(config)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, suffix=".mjb")
-    os.close(handle)
-    mujoco.mj_saveModel(model, temporary, None)
-    data = Path(temporary).read_bytes()
-    os.replace(temporary, path)
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    data = buffer.tobytes()
+    # Two processes may build the same entry at once: the second waits, then writes the
+    # same bytes (a cache is never refused).
+    write_bytes_atomically(path, data, wait_for_lock=True)
     facts = {"sha256": hashlib.sha256(data).hexdigest(), "floor_height": floor_height}
-    _write_atomically(sidecar, json.dumps(facts).encode())
+    write_bytes_atomically(sidecar, json.dumps(facts).encode(), wait_for_lock=True)
     return model, floor_height
 
 
@@ -486,5 +479,5 @@ def export_mjcf(path: Path | str, config: ModelConfig = ModelConfig()) -> Path:
     spec, _ = build_spec(config)
     spec.compile()
     path = Path(path)
-    path.write_text(spec.to_xml())
+    write_text_atomically(path, spec.to_xml())
     return path

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import rerun as rr
 
+from teleoplog.atomic import AtomicFile
 from teleoplog.channels import CARTESIAN_CHANNELS
 from teleoplog.control.robot import DEFAULT_MODEL
 from teleoplog.errors import ConfigError
@@ -32,7 +33,6 @@ from teleoplog.viz.robot import RobotScene, base_pose_from_tf, base_pose_on_grou
 from teleoplog.viz.timeline import Timebase
 
 APPLICATION_ID = "teleoplog"
-PARTIAL_SUFFIX = ".partial"
 
 
 @dataclass(frozen=True)
@@ -135,8 +135,9 @@ def write_rrd(replay_log: Path, rrd: Path | None = None, *,
               robot_model: str | None = None) -> Path:
     """Write the Rerun recording of a replay output (default: ``OUT.rrd`` beside it).
 
-    The file is written as ``<rrd>.partial`` and renamed when complete; on any error the
-    partial file is removed and nothing is left under the final name. TeleoplogError
+    The file is written as a temporary ``.<rrd>.<pid>.<random>.partial`` (see
+    :mod:`teleoplog.atomic`) and renamed when complete; on any error the partial file is
+    removed and nothing is left under the final name. TeleoplogError
     (LogFormatError) for a file that is not MCAP or not a replay output.
     """
     return write_view(replay_log, rrd, robot_model=robot_model).rrd
@@ -154,22 +155,29 @@ def write_view(replay_log: Path, rrd: Path | None = None, *,
     data = read_replay(replay_log)
     channels = data.references["ideal"].names
     cameras = [camera_path(c) for c in data.cameras]
-    partial = rrd.with_name(rrd.name + PARTIAL_SUFFIX)
-    rrd.parent.mkdir(parents=True, exist_ok=True)
+    output = AtomicFile(rrd)
     recording = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(replay_log),
                                    send_properties=False)
     try:
-        recording.save(partial, default_blueprint=build_blueprint(channels, cameras))
+        recording.save(_rerun_path(output), default_blueprint=build_blueprint(channels, cameras))
         recording.send_recording_name(replay_log.stem)
         result = log_replay(recording, data, robot_model)
         recording.flush()
         recording.disconnect()
-        os.replace(partial, rrd)
+        output.commit()
     except BaseException:
         recording.disconnect()
-        partial.unlink(missing_ok=True)
+        output.abort()
         raise
     return ViewResult(rrd, result.ticks, result.robot_drawn, result.cameras, result.notes)
+
+
+def _rerun_path(output: AtomicFile) -> str:
+    """Where Rerun (which opens the file it writes itself, following links) writes: the
+    temporary file already open, through ``/proc/self/fd`` where there is one (what its
+    name points to then does not matter), else its exclusive, unique name."""
+    fd_path = f"/proc/self/fd/{output.stream.fileno()}"
+    return fd_path if os.path.exists(fd_path) else str(output.temporary)
 
 
 def display_available() -> bool:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from teleoplog.atomic import leftover_partials
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demo_logs import DEMONSTRATION, load_demonstrations
 from teleoplog.data.importers.xsens import XSENS_SEGMENTS, import_xsens
@@ -82,7 +83,7 @@ def no_outputs(*paths: Path) -> bool:
         if path.is_dir():
             if any(path.rglob("*.mcap")) or any(path.rglob("*.partial")):
                 return False
-        elif path.exists() or path.with_name(path.name + ".partial").exists():
+        elif path.exists() or leftover_partials(path):
             return False
     return True
 

@@ -17,6 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from benchmarks.bench_recorder import NAMES, RecorderProcess, kill_mid_stream
+from teleoplog.atomic import leftover_partials
 from teleoplog.log import LogReader
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.logs import read_packets
@@ -53,7 +54,7 @@ def test_sigint_and_sigterm_finish_the_file(tmp_path, signum):
             recorder.process.kill()
     assert recorder.process.returncode == 0, stderr
     assert stderr.strip() == "", stderr  # after the "listening" line: nothing
-    assert out.exists() and not out.with_name(out.name + ".partial").exists()
+    assert out.exists() and not leftover_partials(out)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a finished file reads without any warning
         reader = LogReader(out)
@@ -71,7 +72,7 @@ def test_sigkill_loses_nothing_flushed_and_the_partial_file_reads(tmp_path):
     assert not report.final_file_exists and report.partial_file_exists
     assert report.sent_before_kill > 50
     assert report.recovered == report.sent_before_kill and report.seqs_are_a_prefix
-    partial = out.with_name(out.name + ".partial")
+    (partial,) = leftover_partials(out)
     done = run_cli("info", partial)
     assert done.returncode == 0, done.stderr
     parts = split_stderr(done.stderr)

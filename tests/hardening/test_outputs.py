@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner, Result
 
-from teleoplog.atomic import save_npz_atomically, write_text_atomically
+from teleoplog.atomic import leftover_partials, save_npz_atomically, write_text_atomically
 from teleoplog.log import LogReader
 from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog_cli.main import cli
@@ -55,7 +55,10 @@ def test_record_udp_never_replaces_a_recording_unless_forced(tmp_path, existing)
     forced = _record(out, "--force")
     assert forced.exit_code == 0, forced.stderr
     assert LogReader(out).topics().get(RECEIVED_PACKETS) is None  # nothing was sent
-    assert not out.with_name(out.name + ".partial").exists()
+    # An unfinished recording is never lost: --force records beside it, under a new name.
+    assert leftover_partials(out) == ([kept] if existing == "partial" else [])
+    if existing == "partial":
+        assert kept.read_bytes() == b"an earlier recording" * 1000
 
 
 def test_derived_outputs_are_replaced_whole_by_a_rerun(tmp_path, models, bad_logs):

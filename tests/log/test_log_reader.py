@@ -12,7 +12,7 @@ from mcap.reader import make_reader
 
 from teleoplog.errors import LogFormatError, TopicNotFoundError
 from teleoplog.log import LogReader, LogWriter, TruncatedLogWarning
-from teleoplog.log.writer import partial_path
+from teleoplog.log.writer import partial_paths
 from teleoplog.timebase import TICK_NS
 
 NAMES = ["com_x", "com_y"]
@@ -106,10 +106,10 @@ def test_partial_file_removed_on_an_exception(tmp_path: Path) -> None:
     path = tmp_path / "crash.mcap"
     with pytest.raises(RuntimeError, match="boom"), LogWriter(path) as writer:
         writer.write_reference("/a", 0, NAMES, np.zeros(2))
-        assert partial_path(path).exists() and not path.exists()
+        assert partial_paths(path) == [writer.partial] and not path.exists()
         raise RuntimeError("boom")
     assert not path.exists()
-    assert not partial_path(path).exists()
+    assert not partial_paths(path)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -120,8 +120,9 @@ def test_partial_file_kept_and_readable_when_asked(tmp_path: Path) -> None:
             writer.write_reference("/a", i * TICK_NS, NAMES, np.full(2, float(i)))
         raise KeyboardInterrupt
     assert not path.exists()
+    (partial,) = partial_paths(path)
     with pytest.warns(TruncatedLogWarning, match="recovered 10 messages"):
-        reader = LogReader(partial_path(path))
+        reader = LogReader(partial)
     np.testing.assert_array_equal(reader.columns("/a").values[:, 0], np.arange(10))
 
 

@@ -286,7 +286,8 @@ def test_a_running_recording_is_never_replaced_even_with_force(tmp_path):
     would truncate the .partial being written); once the first is closed, --force works."""
     out = tmp_path / "live.mcap"
     first = Recording(out)
-    with pytest.raises(ConfigError, match="being recorded by another running recorder"):
+    holder = rf"being written by another writer \(PID {os.getpid()}\)"
+    with pytest.raises(ConfigError, match=holder):
         UdpRecorder(out, overwrite=True)
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         sock.sendto(encode_hello(0, 0, NAMES), first.address)

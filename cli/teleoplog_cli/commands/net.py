@@ -73,8 +73,9 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
 @click.option("--flush-interval", type=float, default=DEFAULT_FLUSH_INTERVAL_S,
               show_default=True, help="Seconds between two flushes of the log to disk.")
 @click.option("--topic", default=RECEIVED_PACKETS, show_default=True)
-@click.option("--force", is_flag=True, help="Replace --out (or the .partial file of an "
-              "unfinished recording) if it exists: a recording cannot be made again.")
+@click.option("--force", is_flag=True, help="Replace --out if it exists, or record even "
+              "though an unfinished recording's .partial file is there (it is kept): a "
+              "recording cannot be made again.")
 def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
         topic: str, force: bool) -> None:
     """Record the operator packets arriving over UDP into an MCAP log."""
