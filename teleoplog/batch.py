@@ -10,8 +10,9 @@ non-delayed pass, the IK's settle, the model file).
 Interrupting a batch (Ctrl-C, or SIGTERM as a cluster scheduler's cancel sends) stops it
 at once: jobs not started are cancelled, the worker processes are terminated (a job in
 flight unwinds, so its ``.partial`` file is removed), and :class:`KeyboardInterrupt` is
-raised (:class:`Terminated` for SIGTERM). Every output left behind is whole; a re-run
-skips them and does the rest.
+raised (:class:`~teleoplog.signals.Terminated` for SIGTERM). Every output left behind is
+whole; a re-run skips them and does the rest. A worker whose parent dies (killed, even
+by SIGKILL) ends too: see :func:`_init_worker`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ import concurrent.futures as cf
 import contextlib
 import os
 import signal
+import sys
 import threading
+import time
 import traceback
 import warnings
 from collections.abc import Callable, Iterable, Sequence
@@ -33,13 +36,10 @@ from threadpoolctl import threadpool_limits
 from teleoplog.errors import ConfigError, TeleoplogError
 from teleoplog.log.writer import partial_paths
 from teleoplog.output_lock import OutputLock
+from teleoplog.signals import sigterm_raises_terminated
 
 WORKER_STOP_TIMEOUT_S = 5.0
 """How long a terminated worker may take to unwind its job before it is killed."""
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM during :func:`run_jobs`: handled like Ctrl-C (the CLI exits 130)."""
 
 
 @dataclass(frozen=True)
@@ -101,11 +101,47 @@ def _on_sigterm_in_worker(signum: int, frame: object) -> None:
     os._exit(128 + signum)
 
 
-def _init_worker() -> None:
+PARENT_WATCH_INTERVAL_S = 0.5
+"""How often a worker checks that its parent still lives (where no parent-death signal)."""
+_PR_SET_PDEATHSIG = 1
+"""Linux prctl(2): the signal a process gets when its parent dies."""
+
+
+def _ask_for_a_signal_when_the_parent_dies() -> bool:
+    """Linux: SIGTERM to this process when its parent dies (prctl PR_SET_PDEATHSIG)."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent: int) -> None:
+    """Until the parent is gone (re-parented: another parent PID), then SIGTERM to self."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_WATCH_INTERVAL_S)
+    os.kill(os.getpid(), signal.SIGTERM)
+
+
+def _init_worker(parent: int) -> None:
     """A pool worker ignores Ctrl-C (sent to the whole process group): the parent decides,
-    and terminates the workers; SIGTERM unwinds the job in flight, then ends the worker."""
+    and terminates the workers; SIGTERM unwinds the job in flight, then ends the worker.
+
+    A worker never outlives its parent (``parent``, its PID): it gets SIGTERM when the
+    parent dies however it dies (SIGKILL included), from the kernel on Linux
+    (PR_SET_PDEATHSIG), and from a watching thread everywhere (the pool's parent no longer
+    being its parent)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_sigterm_in_worker)
+    _ask_for_a_signal_when_the_parent_dies()
+    if os.getppid() != parent:  # died before the request was made: no signal will come
+        os._exit(128 + signal.SIGTERM)
+    threading.Thread(target=_watch_parent, args=(parent,), name="parent-watch",
+                     daemon=True).start()
 
 
 def _run_group_in_worker(function: Callable[[Path, Path, dict[str, Any]], Any],
@@ -121,23 +157,6 @@ def _run_group_in_worker(function: Callable[[Path, Path, dict[str, Any]], Any],
         os._exit(128 + signal.SIGTERM)
     finally:
         _in_job = False
-
-
-@contextlib.contextmanager
-def _sigterm_raises_terminated(enabled: bool):
-    """While the batch runs, SIGTERM raises :class:`Terminated` in the main thread."""
-    if not enabled or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def on_sigterm(signum: int, frame: object) -> None:
-        raise Terminated(f"terminated by signal {signum}")
-
-    previous = signal.signal(signal.SIGTERM, on_sigterm)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
@@ -194,10 +213,17 @@ def _groups(jobs: Sequence[Job], todo: Sequence[int]) -> list[list[int]]:
     return list(groups.values())
 
 
+MAX_WORKERS = 256
+"""The most local worker processes a batch takes (each one loads the toolkit: ~100 MB)."""
+
+
 def check_workers(workers: int) -> int:
-    """A number of local worker processes: at least 1."""
-    if not isinstance(workers, int) or workers < 1:
+    """A number of local worker processes: 1 to :data:`MAX_WORKERS` (a batch starts no
+    more than it has jobs for, whatever the number)."""
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
         raise ConfigError(f"--workers must be at least 1 (got {workers})")
+    if workers > MAX_WORKERS:
+        raise ConfigError(f"--workers must be at most {MAX_WORKERS} (got {workers})")
     return workers
 
 
@@ -267,8 +293,9 @@ def run_jobs(
     ``tcp://host:8786``, or a ``distributed.Client``) runs on a Dask cluster.
     On Ctrl-C the batch stops (see the module's docstring) and KeyboardInterrupt is
     raised; with ``handle_signals`` (called from the main thread), SIGTERM does the same
-    and raises :class:`Terminated`. A job whose output is ``complete`` (by default: it
-    exists; :func:`is_complete_log` for logs) is skipped unless ``force``.
+    and raises :class:`~teleoplog.signals.Terminated`. A job whose output is ``complete``
+    (by default: it exists; :func:`is_complete_log` for logs) is skipped unless ``force``.
+    No more worker processes start than there are groups of jobs to run.
     """
     check_workers(workers)
     jobs = list(jobs)
@@ -288,7 +315,7 @@ def run_jobs(
             on_result(result)
 
     groups = _groups(jobs, todo)
-    with _sigterm_raises_terminated(handle_signals):
+    with sigterm_raises_terminated(handle_signals):
         if scheduler is not None:
             _run_on_dask(function, jobs, groups, scheduler, record)
             return [results[i] for i in range(len(jobs))]
@@ -308,7 +335,8 @@ def run_jobs(
 def _run_in_pool(function, jobs: list[Job], groups: list[list[int]], workers: int,
                  record: Callable[[int, JobResult], None]) -> None:
     """The groups on a local process pool; interrupted, it stops at once (:func:`_stop_pool`)."""
-    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_init_worker)
+    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(groups)),
+                                  initializer=_init_worker, initargs=(os.getpid(),))
     try:
         futures = {pool.submit(_run_group_in_worker, function,
                                [jobs[i] for i in group]): group for group in groups}

@@ -2,7 +2,7 @@
 
 Every module in :mod:`teleoplog_cli.commands` exposes ``COMMANDS``, a list of click
 commands (or groups) added to the top-level group. A :class:`TeleoplogError` raised by
-the library becomes one line on stderr and exit code 2.
+the library becomes one line on stderr and exit code 2; Ctrl-C exits 130, SIGTERM 143.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import click
 
 from teleoplog import __version__
 from teleoplog.errors import TeleoplogError
+from teleoplog.signals import TERMINATED_EXIT_CODE, Terminated, install_sigterm_handler
 from teleoplog_cli import commands
 
 
@@ -31,6 +32,9 @@ class TeleoplogGroup(click.Group):
         except click.UsageError as error:
             click.echo(f"teleoplog: error: {error.format_message()}", err=True)
             ctx.exit(2)
+        except Terminated:  # SIGTERM, as Ctrl-C: everything unwound (teleoplog.signals)
+            click.echo("teleoplog: terminated", err=True)
+            ctx.exit(TERMINATED_EXIT_CODE)
         except KeyboardInterrupt:
             click.echo("teleoplog: interrupted", err=True)
             ctx.exit(130)
@@ -61,7 +65,8 @@ warnings.showwarning = _one_line_warning
 
 
 def main() -> None:
-    """Run the CLI (console script entry point)."""
+    """Run the CLI (console script entry point); SIGTERM is handled as Ctrl-C is."""
+    install_sigterm_handler()
     cli(prog_name="teleoplog")
 
 

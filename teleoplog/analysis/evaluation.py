@@ -62,6 +62,7 @@ from teleoplog.analysis.tables import (
     table_s1,
 )
 from teleoplog.atomic import write_text_atomically
+from teleoplog.batch import check_workers
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp.model import ProMPModel
@@ -103,8 +104,7 @@ class EvalConfig:
         unknown = [p for p in self.parts if p not in PARTS]
         if unknown:
             raise ConfigError(f"unknown part {unknown[0]!r} (choose from {', '.join(PARTS)})")
-        if self.workers < 1:
-            raise ConfigError(f"--workers must be at least 1 (got {self.workers})")
+        check_workers(self.workers)
 
     @property
     def predictor(self) -> PredictorConfig:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.net.address import udp_socket
+from teleoplog.net.address import check_destination, udp_socket
 from teleoplog.net.channel import Deliveries, ForwardChannel
 from teleoplog.net.wire import FLAG_DELAYED, encode_data, encode_hello
 from teleoplog.timebase import NS_PER_S, TICK_RATE_HZ
@@ -85,8 +85,13 @@ def stream_log(
     start_seq: int = 0,
     stop: threading.Event | None = None,
     clock: Callable[[], int] = time.time_ns,
+    allow_remote: bool = False,
 ) -> StreamReport:
-    """Send the stream to ``address`` as UDP datagrams, in real time (see module docstring)."""
+    """Send the stream to ``address`` as UDP datagrams, in real time (see module docstring).
+
+    Only to loopback unless ``allow_remote``; never to a multicast or broadcast address
+    (:func:`teleoplog.net.address.check_destination`, checked before anything else)."""
+    check_destination(address[0], allow_remote=allow_remote)
     values = np.asarray(values, dtype=np.float64)
     if values.ndim != 2 or values.shape[1] != len(names):
         raise ConfigError(f"values of shape {values.shape} do not match {len(names)} names")

@@ -9,11 +9,12 @@ import numpy as np
 
 from teleoplog.errors import ConfigError
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
-from teleoplog.net.address import is_loopback, parse_address
+from teleoplog.net.address import check_destination, is_loopback, parse_address
 from teleoplog.net.channel import ForwardChannel
 from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder, check_duration
 from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, check_stream_options, stream_log
 from teleoplog.replay.stream import read_operator_stream
+from teleoplog.signals import Terminated
 from teleoplog_cli.options import output_file
 
 
@@ -35,11 +36,18 @@ from teleoplog_cli.options import output_file
               help="Play the stream this many times faster than real time.")
 @click.option("--hello-interval", type=float, default=DEFAULT_HELLO_INTERVAL_S,
               show_default=True, help="Seconds between two packets announcing the names.")
+@click.option("--allow-remote", is_flag=True,
+              help="Allow a --to that is not loopback. This is the switch that can move a "
+                   "real robot: a teleoperation stream drives whatever listens there. "
+                   "Multicast and broadcast addresses are refused, always.")
 def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | None,
            duplicate: str | None, seed: int, rate: float, speed: float,
-           hello_interval: float) -> None:
-    """Send LOG's operator stream as UDP datagrams in real time (optionally delayed, lossy)."""
+           hello_interval: float, allow_remote: bool) -> None:
+    """Send LOG's operator stream as UDP datagrams in real time (optionally delayed, lossy).
+
+    Only to loopback (127.0.0.0/8, ::1) unless --allow-remote."""
     address = parse_address(to)
+    check_destination(address[0], allow_remote=allow_remote)  # before anything is opened
     check_stream_options(rate, speed, hello_interval)
     if seed < 0:
         raise ConfigError(f"the seed must be a whole number >= 0, got {seed}")
@@ -54,7 +62,10 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
     try:
         report = stream_log(columns.stamps_ns, columns.values, columns.channels, address,
                             channel=channel, rng=np.random.default_rng(seed), rate_hz=rate,
-                            speed=speed, hello_interval_s=hello_interval)
+                            speed=speed, hello_interval_s=hello_interval,
+                            allow_remote=allow_remote)
+    except Terminated:
+        raise  # one line and exit 143, from the group
     except KeyboardInterrupt:
         click.echo("interrupted", err=True)
         raise SystemExit(130) from None
