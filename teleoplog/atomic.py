@@ -76,16 +76,22 @@ def check_replaceable(path: Path) -> None:
 
 def leftover_partials(target: Path) -> list[Path]:
     """The temporary files writers of ``target`` left (killed before they finished), the
-    oldest naming scheme (``NAME.partial``) included."""
+    older naming scheme (``NAME.partial``) included: regular files only (a link planted
+    under such a name is no writer's, and is never used)."""
     folder = target.parent if str(target.parent) else Path(".")
     try:
         found = list(folder.glob(f".{_glob_escape(target.name)}.*{PARTIAL_SUFFIX}"))
     except OSError:
         found = []
-    old = target.with_name(target.name + PARTIAL_SUFFIX)
-    if os.path.lexists(old):
-        found.append(old)
-    return sorted(found)
+    found.append(target.with_name(target.name + PARTIAL_SUFFIX))
+    return sorted(path for path in found if _is_regular_file(path))
+
+
+def _is_regular_file(path: Path) -> bool:
+    try:
+        return stat.S_ISREG(os.lstat(path).st_mode)
+    except OSError:
+        return False
 
 
 def _glob_escape(name: str) -> str:

@@ -1,6 +1,7 @@
 """Interrupting a batch: Ctrl-C (SIGINT to the process group) and SIGTERM (a cluster
 scheduler's cancel, to the parent only) stop it at once, leave no worker behind, no
-``.partial`` file, only whole outputs; a re-run does the rest.
+``.partial`` file, only whole outputs; a re-run does the rest. Ctrl-C exits 130, SIGTERM
+143 (128 + the signal), each with one line.
 
 Real subprocesses, real signals; every wait is bounded by a generous timeout.
 """
@@ -88,8 +89,9 @@ def test_an_interrupted_batch_stops_cleanly_and_a_rerun_does_the_rest(tmp_path, 
     before = len(list(out.glob("*.mcap")))
     stdout, stderr = _stop(process, signum, whole_group)
 
-    assert process.returncode == 130, stderr
-    assert stderr.strip().splitlines() == ["teleoplog: interrupted"], stderr
+    expected = (130, "interrupted") if signum == signal.SIGINT else (143, "terminated")
+    assert process.returncode == expected[0], stderr
+    assert stderr.strip().splitlines() == [f"teleoplog: {expected[1]}"], stderr
     assert not list(out.rglob("*.partial"))
     done = sorted(out.glob("*.mcap"))
     # It stopped: at most the 2 jobs in flight finished (before the fix, every queued job ran).
@@ -139,7 +141,7 @@ def test_run_jobs_stops_on_a_signal_in_the_middle_of_a_write(tmp_path, where, si
         pytest.importorskip("dask.distributed")
     out = tmp_path / "out"
     process = _start([sys.executable, "-c", _SLOW_BATCH, str(out), where], ROOT)
-    _wait_for(lambda: any(out.glob("*.mcap.partial")) or process.poll() is not None, 120,
+    _wait_for(lambda: any(out.glob(".*.mcap.*.partial")) or process.poll() is not None, 120,
               "a job to start writing")
     before = len(list(out.glob("*.mcap")))
     stdout, stderr = _stop(process, signum, whole_group=signum == signal.SIGINT)
