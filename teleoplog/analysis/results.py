@@ -10,7 +10,6 @@ discussion between the ``<!-- discussion -->`` markers of an existing page is ke
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -32,7 +31,7 @@ from teleoplog.analysis.feedback import parse_sweep
 from teleoplog.analysis.lstm import LSTMConfig
 from teleoplog.analysis.motions import BOTTLE_REACHING, BOX_HANDLING
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
-from teleoplog.atomic import write_text_atomically
+from teleoplog.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
 from teleoplog.errors import TeleoplogError
 from teleoplog.promp.training import TrainConfig, train_model
@@ -290,7 +289,7 @@ def _copy_figures(report: EvalReport, images: Path, prefix: str) -> dict[str, st
     for figure in report.figures:
         source = Path(figure)
         target = images / f"{prefix}_{source.name}"
-        shutil.copyfile(source, target)
+        write_bytes_atomically(target, source.read_bytes())  # never through a link
         copied[source.stem] = target.name
     return copied
 
