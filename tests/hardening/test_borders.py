@@ -352,7 +352,7 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it(tmp_path, models):
         workers = _children(parent.pid)
         assert parent.poll() is None and len(workers) == 2, workers
         os.kill(parent.pid, signal.SIGKILL)
-        parent.communicate(timeout=30)
+        parent.wait(timeout=30)  # (not communicate: orphaned workers hold its pipes open)
         gone = _wait_for(lambda: not any(_alive(pid) for pid in workers), 10)
         assert gone, f"workers {sorted(p for p in workers if _alive(p))} outlived their parent"
     finally:
@@ -361,6 +361,7 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it(tmp_path, models):
                 os.kill(pid, signal.SIGKILL)
         if parent.poll() is None:
             parent.kill()
+        parent.communicate(timeout=30)
     # They unwound their jobs on the way out: nothing half written is left.
     assert not list(out.rglob("*.partial"))
 
@@ -368,8 +369,9 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it(tmp_path, models):
 def test_sigterm_ends_a_replay_with_one_line_143_and_no_partial(tmp_path, models):
     out = tmp_path / "out.mcap"
     process = _start(["replay", LOG, "--model", models["good"], "--out", out], tmp_path)
-    # The lock file appears when the command has started (it holds its --out from then).
-    _wait_for(lambda: lock_path(out).exists() or process.poll() is not None, 60)
+    # The lock file appears when the command has started (it holds its --out from then);
+    # the replay itself (with the IK) takes seconds more.
+    _wait_for(lambda: lock_path(out).exists() or process.poll() is not None, 2.5)
     time.sleep(0.3)
     assert process.poll() is None, "the replay ended before the signal"
     process.send_signal(signal.SIGTERM)
