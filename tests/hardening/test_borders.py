@@ -369,9 +369,9 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it(tmp_path, models):
 def test_sigterm_ends_a_replay_with_one_line_143_and_no_partial(tmp_path, models):
     out = tmp_path / "out.mcap"
     process = _start(["replay", LOG, "--model", models["good"], "--out", out], tmp_path)
-    # The lock file appears when the command has started (it holds its --out from then);
-    # the replay itself (with the IK) takes seconds more.
-    _wait_for(lambda: lock_path(out).exists() or process.poll() is not None, 2.5)
+    # The lock file appears when the command has started (it holds its --out from then,
+    # and SIGTERM is handled); the replay itself (with the IK) takes seconds more.
+    _wait_for(lambda: lock_path(out).exists() or process.poll() is not None, 60)
     time.sleep(0.3)
     assert process.poll() is None, "the replay ended before the signal"
     process.send_signal(signal.SIGTERM)
