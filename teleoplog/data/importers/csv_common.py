@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from teleoplog.atomic import write_atomically
 from teleoplog.errors import ImportFormatError
 
 FLOAT_FORMAT = "%.17g"
@@ -101,11 +102,11 @@ def _fast_table(text: str) -> np.ndarray | None:
 def write_numeric_csv(path: Path, table: np.ndarray) -> Path:
     """Write ``table[rows, columns]`` as a header-less CSV (exact float64 text)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     array = np.asarray(table, dtype=np.float64)
     if array.ndim != 2:
         raise ValueError(f"a CSV table is 2-D, got shape {array.shape}")
-    np.savetxt(path, array, fmt=FLOAT_FORMAT, delimiter=",")
+    write_atomically(path, lambda stream: np.savetxt(stream, array, fmt=FLOAT_FORMAT,
+                                                     delimiter=","))
     return path
 
 
