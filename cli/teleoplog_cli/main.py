@@ -11,7 +11,7 @@ add the line ``"NAME": "MODULE",`` to :data:`COMMAND_MODULES` below. A subcomman
 ``batch`` or ``record`` goes into that group's own table the same way.
 
 A :class:`TeleoplogError` raised by the library becomes one line on stderr and exit
-code 2.
+code 2; Ctrl-C exits 130, SIGTERM 143.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import click
 
 from teleoplog import __version__
 from teleoplog.errors import TeleoplogError
+from teleoplog.signals import TERMINATED_EXIT_CODE, Terminated, install_sigterm_handler
 from teleoplog_cli.lazy import LazyGroup
 
 COMMAND_MODULES: dict[str, str] = {
@@ -62,6 +63,9 @@ class TeleoplogGroup(LazyGroup):
         except click.UsageError as error:
             click.echo(f"teleoplog: error: {error.format_message()}", err=True)
             ctx.exit(2)
+        except Terminated:  # SIGTERM, as Ctrl-C: everything unwound (teleoplog.signals)
+            click.echo("teleoplog: terminated", err=True)
+            ctx.exit(TERMINATED_EXIT_CODE)
         except KeyboardInterrupt:
             click.echo("teleoplog: interrupted", err=True)
             ctx.exit(130)
@@ -107,7 +111,8 @@ warnings.showwarning = _one_line_warning
 
 
 def main() -> None:
-    """Run the CLI (console script entry point)."""
+    """Run the CLI (console script entry point); SIGTERM is handled as Ctrl-C is."""
+    install_sigterm_handler()
     cli(prog_name="teleoplog")
 
 
