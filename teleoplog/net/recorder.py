@@ -9,6 +9,14 @@ the channel names and values. Duplicates and re-ordered packets are recorded as 
 arrive (the log is what the robot received). Malformed or oversized datagrams (see
 :mod:`teleoplog.net.wire`) are counted by reason and skipped; they never stop it.
 
+A recording is one stream: one sender and one session. The recorder locks onto the
+address and port of the first valid packet's sender; every datagram from any other
+address or port (another local process, a streamer restarted on a new socket) is counted
+apart as ``foreign`` and never changes the recorded names or values, and a HELLO of the
+locked sender that names other channels is counted as ``renamed`` and ignored: the names
+are those of the stream's first HELLO. The summary and the ``recorder`` metadata report
+both, and ``import received`` warns about a recording that holds any.
+
 Memory is bounded: packets go to the writer at once (the writer holds at most one
 chunk), the receive buffer is one datagram, and the DATA packets that arrive before the
 first HELLO (which carries the channel names) wait in a queue of at most
@@ -52,6 +60,8 @@ DEFAULT_FLUSH_INTERVAL_S = 1.0
 POLL_INTERVAL_S = 0.05
 """How often the receive loop wakes up to check the stop conditions and the flush timer."""
 DEFAULT_MAX_UNNAMED = 1000
+MAX_FOREIGN_LISTED = 16
+"""How many other senders' addresses the ``recorder`` metadata lists (all are counted)."""
 RECEIVE_BUFFER_BYTES = 4 << 20
 """The kernel's socket buffer (capped by net.core.rmem_max): datagrams wait there while
 the recorder compresses a chunk or fsyncs; 4 MiB holds minutes of a 100 Hz stream and
@@ -85,11 +95,20 @@ class RecorderStats:
     kernel_stamps: bool = False
     first_receive_ns: int | None = None
     last_receive_ns: int | None = None
+    sender: str | None = None  # HOST:PORT of the stream the recorder locked onto
+    foreign: int = 0          # datagrams from any other sender: counted, never recorded
+    foreign_senders: list[str] = field(default_factory=list)  # the first MAX_FOREIGN_LISTED
+    renamed: int = 0          # HELLOs of the sender naming other channels: ignored
 
     @property
     def malformed_total(self) -> int:
         """All the datagrams skipped as malformed."""
         return sum(self.malformed.values())
+
+    @property
+    def intruded(self) -> bool:
+        """Whether anything but the one stream reached the recorder (foreign or renamed)."""
+        return self.foreign > 0 or self.renamed > 0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for the log's ``recorder`` metadata."""
@@ -98,7 +117,15 @@ class RecorderStats:
                 "unnamed_dropped": self.unnamed_dropped, "flushes": self.flushes,
                 "names": list(self.names), "kernel_stamps": self.kernel_stamps,
                 "first_receive_ns": self.first_receive_ns,
-                "last_receive_ns": self.last_receive_ns}
+                "last_receive_ns": self.last_receive_ns, "sender": self.sender,
+                "foreign": self.foreign, "foreign_senders": list(self.foreign_senders),
+                "renamed": self.renamed}
+
+
+def sender_label(address: tuple) -> str:
+    """``HOST:PORT`` (``[HOST]:PORT`` for IPv6) of a datagram's source address."""
+    host, port = address[0], address[1]
+    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
 
 
 def check_recording_target(out: Path) -> None:
@@ -259,6 +286,7 @@ class UdpRecorder:
         reader = self._reader
         stats.kernel_stamps = reader.kernel_stamps
         drain_until = None
+        sender: tuple | None = None  # (host, port) of the stream, from its first valid packet
         while True:
             now = time.monotonic()
             ending = self._stop.is_set() or (deadline is not None and now >= deadline)
@@ -273,7 +301,7 @@ class UdpRecorder:
                 stats.flushes += 1
                 next_flush = now + self.flush_interval_s
             try:
-                size, receive_ns = reader.read(buffer)
+                size, receive_ns, source = reader.read(buffer)
             except TimeoutError:
                 if drain_until is not None:
                     break
@@ -283,13 +311,23 @@ class UdpRecorder:
                     break
                 raise
             stats.datagrams += 1
+            source = tuple(source[:2])
+            if sender is not None and source != sender:
+                self._count_foreign(source)
+                continue
             try:
                 packet = decode_packet(bytes(buffer[:size]))
             except MalformedPacket as error:
                 stats.malformed[error.reason] += 1
                 continue
+            if sender is None:
+                sender = source
+                stats.sender = sender_label(source)
             if not isinstance(packet, DataPacket):
                 stats.hellos += 1
+                if names is not None and packet.names != names:
+                    stats.renamed += 1  # one stream, one set of names: the first HELLO's
+                    continue
                 names = packet.names
                 stats.names = names
                 while unnamed:
@@ -306,6 +344,13 @@ class UdpRecorder:
                 continue
             self._write(writer, packet, receive_ns, names)
         stats.unnamed_dropped += len(unnamed)
+
+    def _count_foreign(self, source: tuple) -> None:
+        stats = self.stats
+        stats.foreign += 1
+        label = sender_label(source)
+        if len(stats.foreign_senders) < MAX_FOREIGN_LISTED and label not in stats.foreign_senders:
+            stats.foreign_senders.append(label)
 
     def _write(self, writer: LogWriter, packet: DataPacket, receive_ns: int,
                names: tuple[str, ...]) -> None:

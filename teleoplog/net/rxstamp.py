@@ -25,7 +25,8 @@ _TIMESPEC = {16: struct.Struct("=qq"), 8: struct.Struct("=ii")}
 
 
 class DatagramReader:
-    """``read(buffer) -> (size, receive_ns)``: one datagram into ``buffer`` with its stamp."""
+    """``read(buffer) -> (size, receive_ns, sender)``: one datagram into ``buffer`` with its
+    stamp and the sender's address."""
 
     def __init__(self, sock: socket.socket) -> None:
         self._sock = sock
@@ -37,15 +38,15 @@ class DatagramReader:
             except OSError:
                 self.kernel_stamps = False
 
-    def read(self, buffer: bytearray) -> tuple[int, int]:
+    def read(self, buffer: bytearray) -> tuple[int, int, tuple]:
         """Block (up to the socket's timeout) for one datagram; truncates to ``len(buffer)``."""
         if not self.kernel_stamps:
-            size, _ = self._sock.recvfrom_into(buffer)
-            return size, time.time_ns()
-        size, ancillary, _flags, _ = self._sock.recvmsg_into([buffer], 64)
+            size, sender = self._sock.recvfrom_into(buffer)
+            return size, time.time_ns(), sender
+        size, ancillary, _flags, sender = self._sock.recvmsg_into([buffer], 64)
         fallback = time.time_ns()
         for level, kind, data in ancillary:
             if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) in _TIMESPEC:
                 seconds, nanoseconds = _TIMESPEC[len(data)].unpack(data)
-                return size, seconds * 1_000_000_000 + nanoseconds
-        return size, fallback
+                return size, seconds * 1_000_000_000 + nanoseconds, sender
+        return size, fallback, sender

@@ -88,7 +88,15 @@ def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
             f"listening on {where}{note}, recording to {out}", err=True))
     click.echo(f"recorded {stats.recorded} packets ({stats.datagrams} datagrams, "
                f"{stats.hellos} hello, {stats.malformed_total} malformed, "
-               f"{stats.unnamed_dropped} without names) to {out}")
+               f"{stats.unnamed_dropped} without names, {stats.foreign} from other senders, "
+               f"{stats.renamed} renaming hello) to {out}"
+               + (f" from {stats.sender}" if stats.sender else ""))
+    if stats.intruded:
+        others = ", ".join(stats.foreign_senders)
+        click.echo(f"teleoplog: warning: {stats.foreign} datagrams from other senders"
+                   + (f" ({others})" if others else "") + f" and {stats.renamed} HELLOs "
+                   f"renaming the channels were ignored: only {stats.sender}'s stream is "
+                   "recorded", err=True)
 
 
 COMMANDS = [stream]

@@ -21,6 +21,7 @@ import numpy as np
 from teleoplog.data.demo_logs import find_logs, write_reference_demonstration
 from teleoplog.data.importers.layout import check_split, log_path, number_within_groups, task_label
 from teleoplog.errors import ImportFormatError
+from teleoplog.log import LogReader
 from teleoplog.net.logs import read_packets
 from teleoplog.provenance import provenance
 from teleoplog.timebase import NS_PER_S, TICK_NS
@@ -33,11 +34,30 @@ class ReceivedRateWarning(UserWarning):
     """A recording's packets were not sent at the operator stream's nominal rate."""
 
 
+class ForeignPacketsWarning(UserWarning):
+    """A recording's recorder met datagrams of other senders (or renaming HELLOs)."""
+
+
+def warn_foreign_packets(path: Path) -> None:
+    """Warn when the recorder of ``path`` ignored datagrams that were not its stream's
+    (``foreign``, ``renamed`` in its ``recorder`` metadata): someone else was sending."""
+    reader = LogReader(path)
+    foreign = int(reader.metadata_value("recorder", "foreign", 0) or 0)
+    renamed = int(reader.metadata_value("recorder", "renamed", 0) or 0)
+    if foreign or renamed:
+        sender = reader.metadata_value("recorder", "sender", "?")
+        warnings.warn(f"{path}: while it was recorded, {foreign} datagrams came from other "
+                      f"senders than {sender} and {renamed} HELLOs tried to rename the "
+                      "channels (ignored, not imported): another process was sending to the "
+                      "recorder's port", ForeignPacketsWarning, stacklevel=3)
+
+
 def received_stream(path: Path, topic: str | None = None
                     ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], dict[str, float]]:
     """(send stamps [n], values [n, C], channel names, counts) of a recording's packets:
     one row per sequence number received, in sequence order."""
     table = read_packets(path, topic)
+    warn_foreign_packets(path)
     if not table.names or len(table.names) != table.values.shape[1]:
         raise ImportFormatError(f"{path}: the packets do not name their {table.values.shape[1]} "
                                 "values")
