@@ -28,3 +28,13 @@ def finite_or_none(value: Any) -> Any:
 def dumps(value: Any, **options: Any) -> str:
     """``json.dumps`` of ``value`` with non-finite floats as null (strict JSON)."""
     return json.dumps(finite_or_none(value), allow_nan=False, **options)
+
+
+def loads(text: str | bytes) -> Any:
+    """``json.loads``, with a document nested deeper than the parser's recursion limit
+    (``[[[[...``) refused as :class:`json.JSONDecodeError` like any other bad JSON,
+    instead of a RecursionError."""
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise json.JSONDecodeError("nested too deeply", str(text[:0]), 0) from None

@@ -34,8 +34,9 @@ class TeleoplogGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("teleoplog: interrupted", err=True)
             ctx.exit(130)
-        except (FileNotFoundError, IsADirectoryError, PermissionError) as error:
-            click.echo(f"teleoplog: error: {error.strerror}: {error.filename}", err=True)
+        except OSError as error:  # any path: missing, too long, a loop, read-only, disk full...
+            where = error.filename if error.filename is not None else "writing the output"
+            click.echo(f"teleoplog: error: {error.strerror or error}: {where}", err=True)
             ctx.exit(2)
 
 

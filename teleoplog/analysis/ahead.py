@@ -52,8 +52,9 @@ class AheadConfig:
     velocity_window_s: float = 0.1
 
     def __post_init__(self) -> None:
-        if not self.horizons_s or any(not h > 0 for h in self.horizons_s):
-            raise ConfigError("the prediction horizons must be positive")
+        if not self.horizons_s or any(not 0 < h <= 3600 for h in self.horizons_s):
+            raise ConfigError("the prediction horizons must be positive numbers of seconds, "
+                              "at most 3600")
         if not self.stride_s > 0 or not self.velocity_window_s > 0:
             raise ConfigError("the stride and velocity window must be positive")
 

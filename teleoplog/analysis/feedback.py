@@ -127,6 +127,9 @@ def parse_sweep(spec: str) -> tuple[float, ...]:
             if len(parts) != 3:
                 raise ValueError
             start, stop, step = parts
+            if not all(np.isfinite(parts)):
+                raise ConfigError(f"bad --sweep {spec!r}: START, STOP and STEP must be finite "
+                                  "numbers of seconds")
             if not step > 0 or stop < start:
                 raise ConfigError(f"bad --sweep {spec!r}: need START <= STOP and STEP > 0")
             count = int(np.floor((stop - start) / step + 1e-9)) + 1

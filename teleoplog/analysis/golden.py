@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from teleoplog import strict_json
 from teleoplog.analysis.diff import DiffReport, ToleranceRules, diff_logs
 from teleoplog.errors import ConfigError
 
@@ -56,7 +57,7 @@ class GoldenManifest:
     def load(cls, path: Path) -> GoldenManifest:
         """Read and validate a manifest."""
         try:
-            raw = json.loads(Path(path).read_text())
+            raw = strict_json.loads(Path(path).read_text())
         except FileNotFoundError:
             raise ConfigError(f"no golden manifest at {path}") from None
         except json.JSONDecodeError as error:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from teleoplog import strict_json
 from teleoplog.analysis.ahead import history_windows, prediction_grid, sample_period_s, ticks
 from teleoplog.analysis.motions import EvalMotion
 from teleoplog.atomic import save_npz_atomically
@@ -220,7 +221,7 @@ class LSTMBaseline:
         try:
             with np.load(path, allow_pickle=False) as archive:
                 arrays = {name: archive[name] for name in archive.files}
-            header = json.loads(str(arrays.pop("header")[()]))
+            header = strict_json.loads(str(arrays.pop("header")[()]))
             if header.get("format") != FORMAT_NAME:
                 raise ModelError(f"{path}: not an LSTM baseline file")
             params = {k[len("param_"):]: v for k, v in arrays.items() if k.startswith("param_")}

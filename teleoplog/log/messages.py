@@ -8,14 +8,14 @@ from typing import Any
 import numpy as np
 
 from teleoplog.log import types as t
-from teleoplog.timebase import NS_PER_S
+from teleoplog.timebase import NS_PER_S, check_stamp_ns
 
 
 def header(stamp_ns: int, frame_id: str = "") -> Any:
     """A std_msgs/Header for an integer-nanosecond stamp."""
     time_cls = t.message_class("builtin_interfaces/msg/Time")
     header_cls = t.message_class("std_msgs/msg/Header")
-    sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
+    sec, nanosec = divmod(check_stamp_ns(stamp_ns, "a message"), NS_PER_S)
     return header_cls(stamp=time_cls(sec=sec, nanosec=nanosec), frame_id=frame_id)
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from teleoplog.errors import ConfigError
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
+from teleoplog.timebase import check_stamp_ns
 
 _STAMP = struct.Struct("<iI")
 _SEQ = struct.Struct("<I")
@@ -67,7 +68,7 @@ class PacketTemplate:
             raise ConfigError(f"a packet on these {self._n} channels needs {self._n} values, "
                               f"got {values.size}")
         buffer = bytearray(self._base)
-        seconds, nanoseconds = divmod(int(receive_ns), 1_000_000_000)
+        seconds, nanoseconds = divmod(check_stamp_ns(receive_ns, "a packet"), 1_000_000_000)
         _STAMP.pack_into(buffer, self._stamp, seconds, nanoseconds)
         _SEQ.pack_into(buffer, self._seq, int(seq))
         _TIME.pack_into(buffer, self._send, int(send_ns))

@@ -29,6 +29,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Metadata, Schema, Statistics
 
+from teleoplog import strict_json
 from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
 from teleoplog.log import types as t
 
@@ -323,7 +324,7 @@ class LogReader:
         if raw is None:
             return default
         try:
-            return json.loads(raw)
+            return strict_json.loads(raw)
         except json.JSONDecodeError:
             return raw
 

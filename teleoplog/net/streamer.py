@@ -29,7 +29,7 @@ from teleoplog.errors import ConfigError
 from teleoplog.net.address import udp_socket
 from teleoplog.net.channel import Deliveries, ForwardChannel
 from teleoplog.net.wire import FLAG_DELAYED, encode_data, encode_hello
-from teleoplog.timebase import NS_PER_S, TICK_RATE_HZ
+from teleoplog.timebase import NS_PER_S, TICK_RATE_HZ, check_tick_span
 
 DEFAULT_HELLO_INTERVAL_S = 1.0
 START_LEAD_NS = 20_000_000
@@ -59,6 +59,7 @@ def resample_indices(stamps_ns: np.ndarray, rate_hz: float) -> np.ndarray:
     if np.any(np.diff(stamps_ns) < 0):
         raise ConfigError("the stream's stamps are not in order")
     period = NS_PER_S / rate_hz
+    check_tick_span(int(stamps_ns[0]), int(stamps_ns[-1]), max(1, int(period)), "the stream")
     n_ticks = int((stamps_ns[-1] - stamps_ns[0]) // period) + 1
     ticks = stamps_ns[0] + np.rint(np.arange(n_ticks) * period).astype(np.int64)
     return np.searchsorted(stamps_ns, ticks, side="right") - 1

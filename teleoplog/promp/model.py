@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from teleoplog import strict_json
 from teleoplog.atomic import save_npz_atomically
 from teleoplog.errors import ModelError
 from teleoplog.promp.basis import RBFBasis
@@ -140,7 +141,7 @@ class ProMPModel:
 def _from_arrays(arrays: dict[str, np.ndarray]) -> ProMPModel:
     if "header" not in arrays:
         raise ModelError("not a teleoplog model file (no header)")
-    header = json.loads(str(arrays["header"][()]))
+    header = strict_json.loads(str(arrays["header"][()]))
     if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
         raise ModelError("not a teleoplog model file (wrong format name)")
     version = header.get("format_version")

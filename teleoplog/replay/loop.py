@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from teleoplog.errors import ConfigError
 from teleoplog.net.backward import BackwardChannel
 from teleoplog.net.channel import Deliveries, ForwardChannel
 from teleoplog.net.config import parse_delay_model
@@ -31,7 +30,7 @@ from teleoplog.predictors import Observation, Predictor, PredictorOutput
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.replay.robot_side import RobotTick
 from teleoplog.replay.stream import OperatorStream
-from teleoplog.timebase import NS_PER_S, seconds_to_ns
+from teleoplog.timebase import NS_PER_S, check_tick_span, seconds_to_ns
 
 
 @dataclass
@@ -133,9 +132,8 @@ def run_replay(
     horizon_end = max(last_arrival, int(stream.stamps_ns[-1]))
     back_ns = backward.delay.nominal_ns + seconds_to_ns(config.jitter_buffer_s)
     end = horizon_end + back_ns + seconds_to_ns(config.tail_s)
+    check_tick_span(int(stream.stamps_ns[0]), end, tick_ns, "the replay")  # before allocating
     ticks = np.arange(int(stream.stamps_ns[0]), end + 1, tick_ns, dtype=np.int64)
-    if ticks.size > 10_000_000:
-        raise ConfigError("the replay would run more than 10 million ticks; check the delays")
     playout = backward.deliver(ticks, backward_rng)
     tau_b = _known_backward_delay(ticks, playout, back_ns)
 

@@ -11,6 +11,7 @@ from teleoplog.errors import LogFormatError, ModelError
 from teleoplog.log import LogReader
 from teleoplog.log import types as t
 from teleoplog.log.topics import OPERATOR_REFERENCE
+from teleoplog.timebase import TICK_NS, check_gaps, check_tick_span
 
 MIN_SAMPLES = 2
 
@@ -51,6 +52,8 @@ def validate_stream(stream: OperatorStream, purpose: str = "a replay") -> Operat
         row, column = (int(v[0]) for v in np.nonzero(bad))
         raise LogFormatError(f"{name}: non-finite value ({stream.values[row, column]}) in "
                              f"channel {stream.channels[column]} at sample {row}")
+    check_gaps(stream.stamps_ns, name)
+    check_tick_span(int(stream.stamps_ns[0]), int(stream.stamps_ns[-1]), TICK_NS, name)
     return stream
 
 

@@ -23,7 +23,7 @@ import numpy as np
 
 from teleoplog.replay.process_cache import ProcessCache
 from teleoplog.replay.stream import OperatorStream
-from teleoplog.timebase import NS_PER_S, TICK_NS
+from teleoplog.timebase import NS_PER_S, TICK_NS, check_tick_span
 
 CACHE_SIZE = 16
 """Non-delayed trajectories kept per process (a few hundred kB each)."""
@@ -40,6 +40,7 @@ def undelayed_trajectory(stream: OperatorStream, robot,
     the latest sample by then (what a receiver without delay would hold) for one tick.
     """
     stamps, values = stream.stamps_ns, stream.values
+    check_tick_span(int(stamps[0]), int(stamps[-1]), tick_ns, "the non-delayed pass")
     ticks = np.arange(int(stamps[0]), int(stamps[-1]) + 1, tick_ns, dtype=np.int64)
     latest = np.searchsorted(stamps, ticks, side="right") - 1
     achieved = np.empty((len(ticks), values.shape[1]), dtype=np.float64)

@@ -156,10 +156,16 @@ def write_view(replay_log: Path, rrd: Path | None = None, *,
     cameras = [camera_path(c) for c in data.cameras]
     partial = rrd.with_name(rrd.name + PARTIAL_SUFFIX)
     rrd.parent.mkdir(parents=True, exist_ok=True)
+    with open(partial, "wb"):  # an OSError here is one line; Rerun's would be a RuntimeError
+        pass
     recording = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(replay_log),
                                    send_properties=False)
     try:
-        recording.save(partial, default_blueprint=build_blueprint(channels, cameras))
+        try:
+            recording.save(partial, default_blueprint=build_blueprint(channels, cameras))
+        except RuntimeError as error:  # Rerun's "Failed to create file" (e.g. under /proc)
+            raise ConfigError(f"cannot write the recording {rrd}: "
+                              f"{str(error).splitlines()[0]}") from None
         recording.send_recording_name(replay_log.stem)
         result = log_replay(recording, data, robot_model)
         recording.flush()

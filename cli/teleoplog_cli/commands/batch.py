@@ -14,7 +14,7 @@ import click
 
 from teleoplog.batch import check_workers, is_complete_log, plan_jobs, run_jobs
 from teleoplog.data.demo_logs import find_logs
-from teleoplog_cli.options import apply_options
+from teleoplog_cli.options import WORKERS, apply_options, output_folder
 from teleoplog_cli.progress import progress_bar
 
 
@@ -28,8 +28,9 @@ def batch_options(function):
     options = [
         click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path)),
         click.option("--out", type=click.Path(path_type=Path), required=True,
+                     callback=output_folder,
                      help="Output folder (the inputs' layout below their folders)."),
-        click.option("--workers", type=int, default=1, show_default=True,
+        click.option("--workers", type=WORKERS, default=1, show_default=True,
                      help="Local worker processes."),
         click.option("--scheduler", default=None,
                      help="A Dask scheduler address (needs the 'cluster' extra)."),

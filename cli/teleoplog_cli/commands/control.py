@@ -9,7 +9,7 @@ import numpy as np
 
 from teleoplog import strict_json
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
-from teleoplog_cli.options import apply_options, output_file
+from teleoplog_cli.options import NON_NEGATIVE_COUNT, SCALE, apply_options, output_file
 
 _MODEL = click.option("--model", "model_name", default="iCubGazeboV2_7", show_default=True,
                       help="icub-models robot.")
@@ -22,9 +22,9 @@ def _retarget_options(function):
         _MODEL,
         click.option("--topic", default=None,
                      help="Segment topic (default: /operator/segments)."),
-        click.option("--hand-scale", type=click.FloatRange(min=0, min_open=True), default=0.4,
+        click.option("--hand-scale", type=SCALE, default=0.4,
                      show_default=True, help="Scaling of the hands' translations."),
-        click.option("--waist-scale", type=click.FloatRange(min=0, min_open=True),
+        click.option("--waist-scale", type=SCALE,
                      default=0.4, show_default=True,
                      help="Scaling of the waist height's changes."),
         click.option("--com-anchor", type=click.Choice(["initial", "absolute"]),
@@ -40,7 +40,7 @@ def _track_options(function):
         _MODEL,
         click.option("--topic", default=None,
                      help="ReferenceVector topic to track (default: /operator/reference)."),
-        click.option("--settle-ticks", type=click.IntRange(min=0), default=300,
+        click.option("--settle-ticks", type=NON_NEGATIVE_COUNT, default=300,
                      show_default=True,
                      help="IK ticks bringing the home posture onto the first reference."),
         click.option("--support", type=click.Choice(["com", "zmp"]), default="com",

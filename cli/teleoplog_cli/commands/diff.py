@@ -8,6 +8,7 @@ import click
 
 from teleoplog import strict_json
 from teleoplog.analysis.diff import ToleranceRules, diff_logs, parse_topics
+from teleoplog_cli.options import TOLERANCE
 
 
 @click.command()
@@ -17,7 +18,7 @@ from teleoplog.analysis.diff import ToleranceRules, diff_logs, parse_topics
 @click.option("--tolerance", "tolerances", multiple=True,
               help="ATOL (default) or PATTERN=ATOL[,RTOL]; PATTERN is a topic, a channel or "
                    "topic:channel glob. Repeatable; the last match wins.")
-@click.option("--rtol", type=float, default=0.0, show_default=True,
+@click.option("--rtol", type=TOLERANCE, default=0.0, show_default=True,
               help="Default relative tolerance (of max |A| per channel).")
 @click.option("--ignore-structure", is_flag=True,
               help="Accept different message counts and channel orders.")

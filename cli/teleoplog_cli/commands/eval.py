@@ -9,6 +9,7 @@ import click
 
 from teleoplog import strict_json
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
+from teleoplog_cli.options import COUNT, DELAY_S, SEED, WORKERS, output_folder
 from teleoplog_cli.progress import new_bar
 
 
@@ -19,19 +20,19 @@ from teleoplog_cli.progress import new_bar
 @click.option("--json", "fmt", flag_value="json", help="Print the report as JSON.")
 @click.option("--markdown", "fmt", flag_value="markdown", help="Print Markdown tables.")
 @click.option("--csv", "fmt", flag_value="csv", help="Print one CSV row per table cell.")
-@click.option("--out", type=click.Path(path_type=Path), default=None,
+@click.option("--out", type=click.Path(path_type=Path), default=None, callback=output_folder,
               help="Folder for report.json/.md/.csv, the figures (PNG), the Table S2 "
                    "replays and the LSTM cache.")
 @click.option("--forward-delay", default=PAPER_FORWARD_DELAY, show_default=True,
               help="Forward delay model of the Table S2 replays (as `replay`).")
-@click.option("--backward-delay", "backward_delay_s", type=float,
+@click.option("--backward-delay", "backward_delay_s", type=DELAY_S,
               default=PAPER_BACKWARD_DELAY_S, show_default=True,
               help="Backward delay tau_b in s of the Table S2 replays.")
 @click.option("--no-ik", is_flag=True, help="Replays skip the whole-body IK (faster).")
-@click.option("--workers", type=int, default=1, show_default=True,
+@click.option("--workers", type=WORKERS, default=1, show_default=True,
               help="Parallel replay processes.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Network seed.")
-@click.option("--limit", type=int, default=None,
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Network seed.")
+@click.option("--limit", type=COUNT, default=None,
               help="Evaluate at most N test motions (taken in turn from each task).")
 @click.option("--group-by", "grouping", type=click.Choice(["scenario", "task", "none"]),
               default="scenario", show_default=True, help="Rows of the tables.")
@@ -42,12 +43,12 @@ from teleoplog_cli.progress import new_bar
 @click.option("--train", "train_paths", multiple=True, type=click.Path(path_type=Path),
               help="LSTM training logs [default: the model's training files].")
 @click.option("--no-lstm", is_flag=True, help="Leave the LSTM baseline out.")
-@click.option("--lstm-epochs", type=int, default=100, show_default=True)
-@click.option("--lstm-seeds", type=int, default=10, show_default=True)
+@click.option("--lstm-epochs", type=COUNT, default=100, show_default=True)
+@click.option("--lstm-seeds", type=COUNT, default=10, show_default=True)
 @click.option("--sweep", default=None,
               help="Delay sweep over mean round trips START:STOP:STEP in s (e.g. "
                    "0.2:4.0:0.2); --no-ik and --sweep-limit recommended.")
-@click.option("--sweep-limit", type=int, default=None,
+@click.option("--sweep-limit", type=COUNT, default=None,
               help="Motions in the sweep [default: --limit].")
 def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Path | None,
                  forward_delay: str, backward_delay_s: float, no_ik: bool, workers: int,
@@ -128,10 +129,11 @@ class _Progress:
               show_default=True, help="The Markdown page (its images go to images/results/ "
                                       "beside it).")
 @click.option("--work", type=click.Path(path_type=Path), default=Path("results_work"),
+              callback=output_folder,
               show_default=True, help="Models, replays, reports and the LSTM cache.")
 @click.option("--sample-logs", type=click.Path(path_type=Path), default=None,
               help="The sample datasets [default: the source tree's sample_logs/].")
-@click.option("--workers", type=int, default=2, show_default=True)
+@click.option("--workers", type=WORKERS, default=2, show_default=True)
 @click.option("--quick", is_flag=True, help="A fast smoke version (few motions, short LSTM, "
                                             "two sweep points, no IK).")
 def results_command(out: Path, work: Path, sample_logs: Path | None, workers: int,

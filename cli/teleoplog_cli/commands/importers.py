@@ -11,10 +11,12 @@ from teleoplog.data.importers.layout import DEFAULT_RATE_HZ, SPLITS
 from teleoplog.data.importers.received import import_received
 from teleoplog.data.importers.rosbag import import_rosbag
 from teleoplog.data.importers.xsens import import_xsens
+from teleoplog_cli.options import NON_NEGATIVE_COUNT, SAMPLE_RATE_HZ, output_folder
 
 _OUT = click.option("--out", type=click.Path(path_type=Path), required=True,
+                    callback=output_folder,
                     help="Output folder: OUT/<split>/<task>/<n>.mcap.")
-_RATE = click.option("--rate", "rate_hz", type=click.FloatRange(min=0, min_open=True),
+_RATE = click.option("--rate", "rate_hz", type=SAMPLE_RATE_HZ,
                      default=DEFAULT_RATE_HZ, show_default=True,
                      help="Sample rate of the files (they hold no time column), Hz.")
 _SPLIT = click.option("--split", type=click.Choice(SPLITS), default="train", show_default=True,
@@ -38,7 +40,7 @@ def import_group() -> None:
 @click.argument("sources", nargs=-1, required=True, type=click.Path(path_type=Path))
 @_OUT
 @_SPLIT
-@click.option("--test-last", type=click.IntRange(min=0), default=None,
+@click.option("--test-last", type=NON_NEGATIVE_COUNT, default=None,
               help="File the last K demonstrations of each task under test, the rest train.")
 @click.option("--degrees", is_flag=True, help="N.csv postures are in degrees (default: rad).")
 @_RATE

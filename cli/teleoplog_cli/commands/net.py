@@ -12,9 +12,14 @@ from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.address import is_loopback, parse_address
 from teleoplog.net.channel import ForwardChannel
 from teleoplog.net.recorder import DEFAULT_FLUSH_INTERVAL_S, UdpRecorder, check_duration
-from teleoplog.net.streamer import DEFAULT_HELLO_INTERVAL_S, check_stream_options, stream_log
+from teleoplog.net.streamer import (
+    DEFAULT_HELLO_INTERVAL_S,
+    check_stream_options,
+    resample_indices,
+    stream_log,
+)
 from teleoplog.replay.stream import read_operator_stream
-from teleoplog_cli.options import output_file
+from teleoplog_cli.options import DURATION_S, INTERVAL_S, SEED, SPEED, STREAM_RATE_HZ, output_file
 
 
 @click.command()
@@ -29,11 +34,12 @@ from teleoplog_cli.options import output_file
               help="Drop packets, e.g. 'bernoulli:p=0.01', 'gilbert-elliott:p=0.01,r=0.3'.")
 @click.option("--duplicate", default=None, metavar="P", help="Send a packet twice with "
               "probability P.")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--rate", type=float, default=100.0, show_default=True, help="Packets per second.")
-@click.option("--speed", type=float, default=1.0, show_default=True,
+@click.option("--seed", type=SEED, default=0, show_default=True)
+@click.option("--rate", type=STREAM_RATE_HZ, default=100.0, show_default=True,
+              help="Packets per second.")
+@click.option("--speed", type=SPEED, default=1.0, show_default=True,
               help="Play the stream this many times faster than real time.")
-@click.option("--hello-interval", type=float, default=DEFAULT_HELLO_INTERVAL_S,
+@click.option("--hello-interval", type=INTERVAL_S, default=DEFAULT_HELLO_INTERVAL_S,
               show_default=True, help="Seconds between two packets announcing the names.")
 def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | None,
            duplicate: str | None, seed: int, rate: float, speed: float,
@@ -47,6 +53,7 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
     if delay_model or loss or duplicate:
         channel = ForwardChannel.from_specs(delay_model or "constant:0", loss, duplicate)
     columns = read_operator_stream(log, topic, purpose="a stream")
+    resample_indices(columns.stamps_ns, rate)  # a rate the span cannot take fails here, first
     duration = (columns.stamps_ns[-1] - columns.stamps_ns[0]) / 1e9 / speed
     click.echo(f"streaming {len(columns.stamps_ns)} samples of {topic} "
                f"({len(columns.channels)} channels, {duration:.1f} s) to "
@@ -68,9 +75,9 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
               help="Where to listen (port 0: any free port, printed on start).")
 @click.option("--out", required=True, callback=output_file,
               help="The MCAP log to write (never replaced, unless --force).")
-@click.option("--duration", type=float, default=None, help="Stop after this many seconds "
+@click.option("--duration", type=DURATION_S, default=None, help="Stop after this many seconds "
               "(default: at SIGINT / SIGTERM).")
-@click.option("--flush-interval", type=float, default=DEFAULT_FLUSH_INTERVAL_S,
+@click.option("--flush-interval", type=INTERVAL_S, default=DEFAULT_FLUSH_INTERVAL_S,
               show_default=True, help="Seconds between two flushes of the log to disk.")
 @click.option("--topic", default=RECEIVED_PACKETS, show_default=True)
 @click.option("--force", is_flag=True, help="Replace --out (or the .partial file of an "

@@ -9,6 +9,7 @@ import click
 
 from teleoplog.data.demo_logs import write_dataset
 from teleoplog.data.synth import DATASETS
+from teleoplog_cli.options import SEED, output_folder
 
 
 @click.group()
@@ -20,8 +21,9 @@ def record() -> None:
 @click.option("--dataset", type=click.Choice(DATASETS + ("all",)), default="multiple-tasks",
               show_default=True, help="Which of the paper's datasets (Appendix II).")
 @click.option("--out", type=click.Path(path_type=Path), required=True,
+              callback=output_folder,
               help="Output folder: OUT/<split>/<task>/<n>.mcap (OUT/<dataset>/... for all).")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True)
 def synth(dataset: str, out: Path, seed: int) -> None:
     """Generate synthetic demonstrations shaped like the paper's datasets."""
     datasets = DATASETS if dataset == "all" else (dataset,)

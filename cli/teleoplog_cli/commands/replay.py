@@ -12,7 +12,7 @@ from teleoplog.batch import check_workers
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
-from teleoplog_cli.options import apply_options, output_file
+from teleoplog_cli.options import DELAY_S, SEED, WORKERS, apply_options, output_file, output_folder
 from teleoplog_cli.progress import new_bar, progress_bar
 
 
@@ -36,11 +36,11 @@ def replay_options(function):
                           "(`record udp`: by sequence number, with its losses) or a CSV "
                           "of delays, instead of --forward-delay (--loss and --duplicate "
                           "add to it)."),
-        click.option("--backward-delay", "backward_delay_s", type=float, default=0.75,
+        click.option("--backward-delay", "backward_delay_s", type=DELAY_S, default=0.75,
                      show_default=True, help="Deterministic backward delay tau_b,D in s."),
         click.option("--backward-delay-model", default=None,
                      help="A jittery backward delay model (replaces --backward-delay)."),
-        click.option("--jitter-buffer", "jitter_buffer_s", type=float, default=0.0,
+        click.option("--jitter-buffer", "jitter_buffer_s", type=DELAY_S, default=0.0,
                      show_default=True, help="Operator-side jitter buffer length d in s (S7)."),
         click.option("--adaptive-buffer", is_flag=True,
                      help="An adaptive jitter buffer instead of a fixed one."),
@@ -52,12 +52,12 @@ def replay_options(function):
                           "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
-        click.option("--reference-lowpass", "reference_lowpass_s", type=float, default=0.0,
+        click.option("--reference-lowpass", "reference_lowpass_s", type=DELAY_S, default=0.0,
                      show_default=True,
                      help="Low-pass the robot side's references with this time constant "
                           "(s): smooths the staircase a jittery network makes, which a "
                           "simulated robot cannot follow (docs/simulation.md); 0: none."),
-        click.option("--seed", type=int, default=0, show_default=True),
+        click.option("--seed", type=SEED, default=0, show_default=True),
     ]
     return apply_options(function, options)
 
@@ -152,9 +152,10 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
 
 @click.command()
 @click.option("--out", type=click.Path(path_type=Path), default=Path("demo_out"),
+              callback=output_folder,
               show_default=True, help="Where the model, replays and table go.")
-@click.option("--workers", type=int, default=2, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--workers", type=WORKERS, default=2, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True)
 def demo(out: Path, workers: int, seed: int) -> None:
     """Train on the sample logs, replay the test motions at 1.5 s round trip with and
     without compensation, and print a Table S2-like summary."""

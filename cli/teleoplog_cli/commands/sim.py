@@ -9,7 +9,10 @@ import click
 
 from teleoplog import strict_json
 from teleoplog.errors import ConfigError
-from teleoplog_cli.options import output_file
+from teleoplog_cli.options import CAMERA_RATE_HZ, TIMESTEP_S, output_file
+
+MAX_CAMERA_PIXELS = 4096
+"""The largest camera image side (pixels) --camera-size takes."""
 
 
 def _camera_size(text: str) -> tuple[int, int]:
@@ -17,6 +20,9 @@ def _camera_size(text: str) -> tuple[int, int]:
         width, height = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise ConfigError(f"camera size must look like 160x120, got {text!r}") from None
+    if not (1 <= width <= MAX_CAMERA_PIXELS and 1 <= height <= MAX_CAMERA_PIXELS):
+        raise ConfigError(f"camera size must be 1 to {MAX_CAMERA_PIXELS} pixels a side, "
+                          f"got {text!r}")
     return width, height
 
 
@@ -28,11 +34,11 @@ def _camera_size(text: str) -> tuple[int, int]:
               help="The sensor_msgs/JointState topic holding the joint commands.")
 @click.option("--cameras/--no-cameras", default=True, show_default=True,
               help="Render the head and third-person cameras.")
-@click.option("--camera-rate", type=float, default=10.0, show_default=True, help="Hz.")
+@click.option("--camera-rate", type=CAMERA_RATE_HZ, default=10.0, show_default=True, help="Hz.")
 @click.option("--camera-size", default="160x120", show_default=True, help="WIDTHxHEIGHT.")
 @click.option("--image-format", type=click.Choice(["jpeg", "png"]), default="jpeg",
               show_default=True)
-@click.option("--timestep", type=float, default=0.002, show_default=True,
+@click.option("--timestep", type=TIMESTEP_S, default=0.002, show_default=True,
               help="Physics step in s (each 10 ms tick is several of them).")
 @click.option("--from-home", is_flag=True,
               help="Start from the home posture instead of the first command's.")

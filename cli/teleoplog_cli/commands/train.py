@@ -8,21 +8,22 @@ import click
 
 from teleoplog.data.demo_logs import load_demonstrations
 from teleoplog.log.topics import OPERATOR_REFERENCE
-from teleoplog_cli.options import output_file
+from teleoplog_cli.options import BASIS_FUNCTIONS, PHASE_WIDTH, RIDGE, SPEED_M_S, output_file
 
 
 @click.command("train")
 @click.argument("logs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "-o", "out", required=True, callback=output_file,
               help="The model file to write (.npz).")
-@click.option("--basis", "n_basis", default=25, show_default=True,
+@click.option("--basis", "n_basis", type=BASIS_FUNCTIONS, default=25, show_default=True,
               help="Number m of radial basis functions per ProMP (S13).")
-@click.option("--width", default=None, type=float,
+@click.option("--width", default=None, type=PHASE_WIDTH,
               help="Basis width in phase units [default: the centre spacing 1/(m-1)].")
-@click.option("--ridge", default=1e-12, show_default=True, help="Ridge factor lambda (S15).")
+@click.option("--ridge", type=RIDGE, default=1e-12, show_default=True,
+              help="Ridge factor lambda (S15).")
 @click.option("--joint-covariance", is_flag=True,
               help="Also learn the full cross-channel weight covariance.")
-@click.option("--onset-speed", default=None, type=float,
+@click.option("--onset-speed", default=None, type=SPEED_M_S,
               help="End-effector speed (m/s) that marks a motion's onset [default: 0.02].")
 @click.option("--task", default=None,
               help="The task of every log (instead of their metadata's, e.g. for logs "

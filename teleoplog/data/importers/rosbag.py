@@ -11,6 +11,7 @@ ROS 2 CDR whatever the bag's ROS version.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,7 +51,8 @@ def _open(bag: Path) -> AnyReader:
     try:
         reader = AnyReader([bag], default_typestore=t.typestore())
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError) as error:
+    except (AnyReaderError, OSError, ValueError, KeyError, TypeError, IndexError,
+            struct.error, EOFError) as error:  # rosbags' parsers on a file that is no bag
         detail = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise ImportFormatError(f"{bag} is not a readable ROS bag: {detail}") from None
     return reader
