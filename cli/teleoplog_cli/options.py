@@ -109,28 +109,28 @@ DELAY_S = BoundedFloat(0.0, 60.0, "s")
 teleoperation; the tick loops' own limit is 24 h)."""
 INTERVAL_S = BoundedFloat(0.01, SECONDS_LIMIT, "s")
 """A period between two periodic actions (a HELLO, a flush): 10 ms to 1 h."""
-DURATION_S = BoundedFloat(0.0, 7 * 24 * 3600.0, "s", low_open=True)
-"""A recording's duration: more than 0, at most a week."""
+DURATION_S = BoundedFloat(0.001, 7 * 24 * 3600.0, "s")
+"""A recording's duration: 1 ms to a week."""
 SPAN_S = BoundedFloat(0.0, float(MAX_SPAN_S), "s")
 """A span of replay time (sweeps, horizons): 0 to 24 h, the tick loops' limit."""
 STREAM_RATE_HZ = BoundedFloat(1.0, 1000.0, "Hz")
 """The rate of a live stream's packets: 1 to 1000 Hz (the paper's is 100 Hz)."""
-SAMPLE_RATE_HZ = BoundedFloat(0.0, 100_000.0, "Hz", low_open=True)
-"""The sample rate of imported files: more than 0, at most 100 kHz."""
-CAMERA_RATE_HZ = BoundedFloat(0.0, 1000.0, "Hz", low_open=True)
-"""A camera's frame rate: more than 0, at most 1000 Hz."""
+SAMPLE_RATE_HZ = BoundedFloat(0.01, 100_000.0, "Hz")
+"""The sample rate of imported files: 0.01 Hz to 100 kHz."""
+CAMERA_RATE_HZ = BoundedFloat(0.01, 1000.0, "Hz")
+"""A camera's frame rate: 0.01 to 1000 Hz."""
 SPEED = BoundedFloat(0.001, 10_000.0)
 """How many times faster than real time: 0.001 to 10,000."""
 TIMESTEP_S = BoundedFloat(1e-5, 0.01, "s")
 """A physics step: 10 us to one 10 ms tick."""
-SCALE = BoundedFloat(0.0, 100.0, low_open=True)
-"""A scale factor: more than 0, at most 100."""
-PHASE_WIDTH = BoundedFloat(0.0, 10.0, "phase units", low_open=True)
-"""A basis width in phase units (the phase runs 0 to 1): more than 0, at most 10."""
+SCALE = BoundedFloat(0.001, 100.0)
+"""A scale factor: 0.001 to 100."""
+PHASE_WIDTH = BoundedFloat(1e-4, 10.0, "phase units")
+"""A basis width in phase units (the phase runs 0 to 1): 1e-4 to 10."""
 RIDGE = BoundedFloat(0.0, 1e6)
 """A ridge (regularisation) factor: 0 to 1e6."""
-SPEED_M_S = BoundedFloat(0.0, 100.0, "m/s", low_open=True)
-"""A Cartesian speed: more than 0, at most 100 m/s."""
+SPEED_M_S = BoundedFloat(1e-4, 100.0, "m/s")
+"""A Cartesian speed: 0.1 mm/s to 100 m/s."""
 TOLERANCE = BoundedFloat(0.0, 1e12)
 """A relative tolerance: 0 to 1e12."""
 

@@ -67,6 +67,7 @@ from teleoplog.predictors import PredictorConfig
 from teleoplog.promp.model import ProMPModel
 from teleoplog.provenance import file_sha256
 from teleoplog.replay.config import ReplayConfig
+from teleoplog.replay.loop import check_network
 
 PARTS = ("s1", "s2", "ahead")
 Stage = Callable[[str, int], None]
@@ -445,6 +446,7 @@ def run_evaluation(paths: Sequence[Path | str], model_path: Path, config: EvalCo
     ``out_dir`` receives the Table S2 replays, the LSTM cache and the figures (PNG);
     ``on_stage(label, total)`` and ``tick()`` report progress.
     """
+    check_network(config.replay)  # a bad delay spec fails before Table S1, not after it
     model = ProMPModel.load(model_path)
     predictor_config = config.predictor
     forecaster = ProMPForecaster(model, predictor_config)

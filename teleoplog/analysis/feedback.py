@@ -132,7 +132,10 @@ def parse_sweep(spec: str) -> tuple[float, ...]:
                                   "numbers of seconds")
             if not step > 0 or stop < start:
                 raise ConfigError(f"bad --sweep {spec!r}: need START <= STOP and STEP > 0")
-            count = int(np.floor((stop - start) / step + 1e-9)) + 1
+            points = (stop - start) / step
+            if not points < MAX_SWEEP_POINTS:
+                raise ConfigError(f"--sweep {spec!r} has over {MAX_SWEEP_POINTS} points")
+            count = int(np.floor(points + 1e-9)) + 1
             if count > MAX_SWEEP_POINTS:
                 raise ConfigError(f"--sweep {spec!r} has {count} points (at most "
                                   f"{MAX_SWEEP_POINTS})")

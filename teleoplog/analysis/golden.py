@@ -63,6 +63,9 @@ class GoldenManifest:
         except json.JSONDecodeError as error:
             raise ConfigError(f"{path} is not valid JSON: {error.msg} (line {error.lineno})"
                               ) from None
+        except UnicodeDecodeError as error:
+            raise ConfigError(f"{path} is not valid JSON: not UTF-8 text (byte "
+                              f"{error.start})") from None
         folder = Path(path).resolve().parent
         try:
             model = raw.get("model", {})

@@ -24,6 +24,10 @@ from teleoplog.net.loss import BernoulliLoss, GilbertElliottLoss, LossModel, NoL
 from teleoplog.net.netem import ParetoDelay, ParetoNormalDelay
 from teleoplog.net.spec import Spec, parse_spec
 from teleoplog.net.trace import TraceDelay
+from teleoplog.timebase import NS_PER_S
+
+MAX_DELAY_S = 3600
+"""The longest deterministic delay a delay model may have (1 h; the tick loops stop at 24 h)."""
 
 DELAY_KINDS: dict[str, Callable[[Spec], DelayModel]] = {
     "constant": ConstantDelay.from_spec,
@@ -66,7 +70,11 @@ def parse_delay_model(spec: str | Mapping[str, Any] | DelayModel) -> DelayModel:
     """A delay model from ``KIND:key=value,...`` or ``{"kind": KIND, ...}``; raises ConfigError."""
     if isinstance(spec, DelayModel):
         return spec
-    return _build(DELAY_KINDS, "delay model", spec)
+    model = _build(DELAY_KINDS, "delay model", spec)
+    if model.nominal_ns > MAX_DELAY_S * NS_PER_S:
+        raise ConfigError(f"the delay model {spec!r} delays by {model.nominal_ns / NS_PER_S:g} s, "
+                          f"over the limit of {MAX_DELAY_S} s")
+    return model
 
 
 def parse_loss_model(spec: str | Mapping[str, Any] | LossModel | None) -> LossModel:

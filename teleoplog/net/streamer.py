@@ -109,6 +109,7 @@ def stream_log(
     flags = FLAG_DELAYED if channel is not None else 0
     hello_every = int(round(hello_interval_s * NS_PER_S))
     span = int(deliveries.arrive_ns.max()) if len(deliveries) else 0
+    check_tick_span(0, span, max(1, min(hello_every, int(period_ns))), "the stream")
     hello_times = np.arange(-1, span + 1, hello_every, dtype=np.int64)
     hello_times[0] = -1  # the first HELLO precedes DATA packet 0
     events = _events(deliveries, hello_times)

@@ -98,6 +98,13 @@ def forward_channel(config: ReplayConfig, stream: OperatorStream | None = None) 
     return ForwardChannel.from_specs(delay, config.forward_loss, config.forward_duplicate)
 
 
+def check_network(config: ReplayConfig) -> None:
+    """Build the forward and backward channels once: a bad delay, loss or duplication spec
+    is refused before a batch or an evaluation starts, not once per replay."""
+    forward_channel(config)
+    backward_channel(config)
+
+
 def backward_channel(config: ReplayConfig) -> BackwardChannel:
     """The robot-to-operator channel and the operator's jitter buffer (S7, S9, S10)."""
     tau_bd = seconds_to_ns(config.backward_delay_s)

@@ -11,7 +11,8 @@ import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
-import rerun as rr
+os.environ.setdefault("RUST_LOG", "error")  # Rerun's warnings would add lines to an error
+import rerun as rr  # noqa: E402
 
 from teleoplog.channels import CARTESIAN_CHANNELS
 from teleoplog.control.robot import DEFAULT_MODEL

@@ -47,6 +47,7 @@ def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], 
     result's ``warning``) and a count line; return the exit code (1 if any failed)."""
     check_workers(workers)
     jobs = plan_jobs(find_logs(paths), list(paths), out, options)
+    out.mkdir(parents=True, exist_ok=True)  # an output folder it cannot make fails first
     with progress_bar(f"batch {name}", len(jobs)) as bar:
         results = run_jobs(job, jobs, workers=workers, scheduler=scheduler, force=force,
                            on_result=lambda _result: bar.update(1), complete=is_complete_log)

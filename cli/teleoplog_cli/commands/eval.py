@@ -79,6 +79,8 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
         ahead=AheadConfig(horizons_s=horizon_values),
         lstm=None if no_lstm else LSTMConfig(epochs=lstm_epochs, n_seeds=lstm_seeds),
         sweep_s=parse_sweep(sweep) if sweep else (), sweep_limit=sweep_limit)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)  # an output folder it cannot make fails first
     progress = _Progress()
     report = run_evaluation(paths, model, config, out_dir=out, train_paths=train_paths or None,
                             on_stage=progress.on_stage, tick=progress.tick)

@@ -11,6 +11,7 @@ from teleoplog import strict_json
 from teleoplog.batch import check_workers
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
+from teleoplog.replay.loop import check_network
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
 from teleoplog_cli.options import DELAY_S, SEED, WORKERS, apply_options, output_file, output_folder
 from teleoplog_cli.progress import new_bar, progress_bar
@@ -144,6 +145,7 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
     model = options["model"]
     config = _config(options, ctx)
     check_workers(workers)
+    check_network(config)  # a bad delay spec is one error, not one per job
     load_model(model, config.predictor)  # a bad model is one error, not one per job
     ctx.exit(run_batch("replay", "replayed", replay_job, paths, out,
                        {"model": str(model) if model else None, "config": config.to_dict()},
@@ -161,6 +163,8 @@ def demo(out: Path, workers: int, seed: int) -> None:
     without compensation, and print a Table S2-like summary."""
     from teleoplog.analysis.tables import format_table_s2
     from teleoplog.demo import run_demo
+
+    out.mkdir(parents=True, exist_ok=True)  # an output folder it cannot make fails first
 
     bar_holder: dict = {}
 
