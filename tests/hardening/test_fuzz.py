@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, event, given, settings
+from hypothesis import assume, event, given
 from hypothesis import strategies as st
 
 from teleoplog.blend import PolicyBlend
@@ -30,11 +30,9 @@ from teleoplog.log.summary import summarize
 from teleoplog.net import FixedJitterBuffer, ForwardChannel, Receiver
 from teleoplog.net.config import parse_delay_model, parse_loss_model
 from teleoplog.net.duplication import Duplication
+from tests.hardening.fuzzing import FUZZ
 from tests.hardening.inputs import TEST_LOG, write_reference_log
 
-FUZZ = settings(max_examples=200, deadline=None,
-                suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                       HealthCheck.too_slow])
 MS = 1_000_000
 
 
@@ -370,3 +368,52 @@ def test_the_packet_template_writes_exactly_what_rosbags_writes(names, seq, send
     template = PacketTemplate(names)
     expected = t.serialize(m.packet(seq, send, receive, names, values), t.PACKET)
     assert template.serialize(seq, send, receive, values) == expected
+
+
+# -- the UDP wire parser on mutated real datagrams ---------------------------------------------
+def _datagrams() -> list[bytes]:
+    from teleoplog.channels import REFERENCE_CHANNELS
+    from teleoplog.net.wire import encode_data, encode_hello
+
+    names = tuple(REFERENCE_CHANNELS)
+    values = np.linspace(-1.0, 1.0, len(names))
+    return [encode_hello(7, 1_700_000_000 * 10**9, names),
+            encode_data(7, 1_700_000_000 * 10**9, values, flags=1),
+            encode_hello(0, 0, ("a",)), encode_data(2**32 - 1, -1, np.zeros(0))]
+
+
+@FUZZ
+@given(data=st.data())
+def test_mutated_datagrams_decode_to_what_re_encodes_or_are_malformed(data):
+    """Flipped, cut, spliced or grown real datagrams: ``decode_packet`` returns a packet
+    whose encoding is the datagram itself, or raises MalformedPacket; nothing else."""
+    from teleoplog.net.wire import (
+        MAX_DATAGRAM_BYTES,
+        DataPacket,
+        MalformedPacket,
+        decode_packet,
+        encode_packet,
+    )
+
+    datagram = bytearray(data.draw(st.sampled_from(_datagrams())))
+    for _ in range(data.draw(st.integers(1, 4))):
+        action = data.draw(st.sampled_from(["flip", "cut", "grow", "splice"]))
+        at = data.draw(st.integers(0, max(0, len(datagram) - 1)))
+        if action == "flip" and datagram:
+            datagram[at] ^= data.draw(st.integers(1, 255))
+        elif action == "cut":
+            del datagram[at:]
+        elif action == "grow":
+            datagram[at:at] = data.draw(st.binary(max_size=64))
+        else:
+            datagram[at:at + 8] = data.draw(st.binary(min_size=8, max_size=8))
+    event(f"{len(datagram) > MAX_DATAGRAM_BYTES=}")
+    try:
+        packet = decode_packet(bytes(datagram))
+    except MalformedPacket as error:
+        event(f"malformed: {error.reason}")
+        return
+    event(type(packet).__name__)
+    if isinstance(packet, DataPacket):
+        assert np.isfinite(packet.values).all()
+    assert encode_packet(packet) == bytes(datagram)

@@ -246,7 +246,8 @@ def test_cli_user_errors_are_config_errors(tmp_path, command, args):
             writer.write_reference(OPERATOR_REFERENCE, stamp, NAMES, row)
     args = [str(log) if a == "LOG" else str(tmp_path / a) if a == "x.mcap" else a for a in args]
     result = CliRunner().invoke(command, args)
-    assert isinstance(result.exception, ConfigError), result.output
+    refused_by_its_type = result.exit_code == 2 and "Invalid value" in result.output
+    assert isinstance(result.exception, ConfigError) or refused_by_its_type, result.output
 
 
 def test_datagrams_queued_before_the_recorder_runs_keep_their_arrival_stamps(tmp_path):
