@@ -16,7 +16,6 @@ import click
 
 from teleoplog.atomic import check_output_file
 from teleoplog.errors import ConfigError
-from teleoplog.timebase import MAX_SPAN_S
 
 
 def output_file(_ctx: click.Context, _param: click.Parameter, value: str | None) -> Path | None:
@@ -106,13 +105,11 @@ SECONDS_LIMIT = 3600.0
 
 DELAY_S = BoundedFloat(0.0, 60.0, "s")
 """A delay, a jitter buffer or a time constant: 0 to 60 s (a round trip far beyond any
-teleoperation; the tick loops' own limit is 24 h)."""
+teleoperation; the tick loops' own limit is 24 h, :data:`teleoplog.timebase.MAX_SPAN_S`)."""
 INTERVAL_S = BoundedFloat(0.01, SECONDS_LIMIT, "s")
 """A period between two periodic actions (a HELLO, a flush): 10 ms to 1 h."""
 DURATION_S = BoundedFloat(0.001, 7 * 24 * 3600.0, "s")
 """A recording's duration: 1 ms to a week."""
-SPAN_S = BoundedFloat(0.0, float(MAX_SPAN_S), "s")
-"""A span of replay time (sweeps, horizons): 0 to 24 h, the tick loops' limit."""
 STREAM_RATE_HZ = BoundedFloat(1.0, 1000.0, "Hz")
 """The rate of a live stream's packets: 1 to 1000 Hz (the paper's is 100 Hz)."""
 SAMPLE_RATE_HZ = BoundedFloat(0.01, 100_000.0, "Hz")
