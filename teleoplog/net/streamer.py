@@ -30,7 +30,7 @@ from teleoplog.net.address import check_destination, udp_socket
 from teleoplog.net.channel import Deliveries, ForwardChannel
 from teleoplog.net.defaults import DEFAULT_HELLO_INTERVAL_S
 from teleoplog.net.wire import FLAG_DELAYED, encode_data, encode_hello
-from teleoplog.timebase import NS_PER_S, TICK_RATE_HZ
+from teleoplog.timebase import NS_PER_S, TICK_RATE_HZ, check_tick_span
 
 START_LEAD_NS = 20_000_000
 """The first tick is this far in the future, so that the HELLO and setup come first."""
@@ -59,6 +59,7 @@ def resample_indices(stamps_ns: np.ndarray, rate_hz: float) -> np.ndarray:
     if np.any(np.diff(stamps_ns) < 0):
         raise ConfigError("the stream's stamps are not in order")
     period = NS_PER_S / rate_hz
+    check_tick_span(int(stamps_ns[0]), int(stamps_ns[-1]), max(1, int(period)), "the stream")
     n_ticks = int((stamps_ns[-1] - stamps_ns[0]) // period) + 1
     ticks = stamps_ns[0] + np.rint(np.arange(n_ticks) * period).astype(np.int64)
     return np.searchsorted(stamps_ns, ticks, side="right") - 1
@@ -113,6 +114,7 @@ def stream_log(
     flags = FLAG_DELAYED if channel is not None else 0
     hello_every = int(round(hello_interval_s * NS_PER_S))
     span = int(deliveries.arrive_ns.max()) if len(deliveries) else 0
+    check_tick_span(0, span, max(1, min(hello_every, int(period_ns))), "the stream")
     hello_times = np.arange(-1, span + 1, hello_every, dtype=np.int64)
     hello_times[0] = -1  # the first HELLO precedes DATA packet 0
     events = _events(deliveries, hello_times)

@@ -11,7 +11,8 @@ import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
-import rerun as rr
+os.environ.setdefault("RUST_LOG", "error")  # Rerun's warnings would add lines to an error
+import rerun as rr  # noqa: E402
 
 from teleoplog.atomic import AtomicFile
 from teleoplog.channels import CARTESIAN_CHANNELS
@@ -159,7 +160,12 @@ def write_view(replay_log: Path, rrd: Path | None = None, *,
     recording = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(replay_log),
                                    send_properties=False)
     try:
-        recording.save(_rerun_path(output), default_blueprint=build_blueprint(channels, cameras))
+        try:
+            recording.save(_rerun_path(output),
+                           default_blueprint=build_blueprint(channels, cameras))
+        except RuntimeError as error:  # Rerun's "Failed to create file" (e.g. under /proc)
+            raise ConfigError(f"cannot write the recording {rrd}: "
+                              f"{str(error).splitlines()[0]}") from None
         recording.send_recording_name(replay_log.stem)
         result = log_replay(recording, data, robot_model)
         recording.flush()

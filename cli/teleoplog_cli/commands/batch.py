@@ -14,7 +14,7 @@ from typing import Any
 import click
 
 from teleoplog_cli.lazy import LazyGroup
-from teleoplog_cli.options import apply_options
+from teleoplog_cli.options import WORKERS, apply_options, output_folder
 from teleoplog_cli.progress import StageProgress
 
 BATCH_MODULES = {"replay": "replay", "retarget": "control", "track": "control"}
@@ -31,8 +31,9 @@ def batch_options(function):
     options = [
         click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path)),
         click.option("--out", type=click.Path(path_type=Path), required=True,
+                     callback=output_folder,
                      help="Output folder (the inputs' layout below their folders)."),
-        click.option("--workers", type=int, default=1, show_default=True,
+        click.option("--workers", type=WORKERS, default=1, show_default=True,
                      help="Local worker processes."),
         click.option("--scheduler", default=None,
                      help="A Dask scheduler address (needs the 'cluster' extra)."),
@@ -52,6 +53,7 @@ def run_batch(name: str, done: str, job: Callable[[Path, Path, dict[str, Any]], 
 
     check_workers(workers)
     jobs = plan_jobs(find_logs(paths), list(paths), out, options)
+    out.mkdir(parents=True, exist_ok=True)  # an output folder it cannot make fails first
     with StageProgress(announce=False) as progress:
         progress.stage(f"batch {name}: {len(jobs)} logs", len(jobs))
         results = run_jobs(job, jobs, workers=workers, scheduler=scheduler, force=force,

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import click
 
+from teleoplog_cli.options import TOLERANCE
+
 
 @click.command()
 @click.argument("a", type=click.Path(path_type=Path))
@@ -14,7 +16,7 @@ import click
 @click.option("--tolerance", "tolerances", multiple=True,
               help="ATOL (default) or PATTERN=ATOL[,RTOL]; PATTERN is a topic, a channel or "
                    "topic:channel glob. Repeatable; the last match wins.")
-@click.option("--rtol", type=float, default=0.0, show_default=True,
+@click.option("--rtol", type=TOLERANCE, default=0.0, show_default=True,
               help="Default relative tolerance (of max |A| per channel).")
 @click.option("--ignore-structure", is_flag=True,
               help="Accept different message counts and channel orders.")

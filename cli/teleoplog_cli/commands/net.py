@@ -8,7 +8,7 @@ import click
 
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.defaults import DEFAULT_FLUSH_INTERVAL_S, DEFAULT_HELLO_INTERVAL_S
-from teleoplog_cli.options import output_file
+from teleoplog_cli.options import DURATION_S, INTERVAL_S, SEED, SPEED, STREAM_RATE_HZ, output_file
 
 
 @click.command()
@@ -23,11 +23,12 @@ from teleoplog_cli.options import output_file
               help="Drop packets, e.g. 'bernoulli:p=0.01', 'gilbert-elliott:p=0.01,r=0.3'.")
 @click.option("--duplicate", default=None, metavar="P", help="Send a packet twice with "
               "probability P.")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--rate", type=float, default=100.0, show_default=True, help="Packets per second.")
-@click.option("--speed", type=float, default=1.0, show_default=True,
+@click.option("--seed", type=SEED, default=0, show_default=True)
+@click.option("--rate", type=STREAM_RATE_HZ, default=100.0, show_default=True,
+              help="Packets per second.")
+@click.option("--speed", type=SPEED, default=1.0, show_default=True,
               help="Play the stream this many times faster than real time.")
-@click.option("--hello-interval", type=float, default=DEFAULT_HELLO_INTERVAL_S,
+@click.option("--hello-interval", type=INTERVAL_S, default=DEFAULT_HELLO_INTERVAL_S,
               show_default=True, help="Seconds between two packets announcing the names.")
 @click.option("--allow-remote", is_flag=True,
               help="Allow a --to that is not loopback. This is the switch that can move a "
@@ -44,7 +45,7 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
     from teleoplog.errors import ConfigError
     from teleoplog.net.address import check_destination, parse_address
     from teleoplog.net.channel import ForwardChannel
-    from teleoplog.net.streamer import check_stream_options, stream_log
+    from teleoplog.net.streamer import check_stream_options, resample_indices, stream_log
     from teleoplog.replay.stream import read_operator_stream
     from teleoplog.signals import Terminated
 
@@ -57,6 +58,7 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
     if delay_model or loss or duplicate:
         channel = ForwardChannel.from_specs(delay_model or "constant:0", loss, duplicate)
     columns = read_operator_stream(log, topic, purpose="a stream")
+    resample_indices(columns.stamps_ns, rate)  # a rate the span cannot take fails here, first
     duration = (columns.stamps_ns[-1] - columns.stamps_ns[0]) / 1e9 / speed
     click.echo(f"streaming {len(columns.stamps_ns)} samples of {topic} "
                f"({len(columns.channels)} channels, {duration:.1f} s) to "
@@ -81,9 +83,9 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
               help="Where to listen (port 0: any free port, printed on start).")
 @click.option("--out", required=True, callback=output_file,
               help="The MCAP log to write (never replaced, unless --force).")
-@click.option("--duration", type=float, default=None, help="Stop after this many seconds "
+@click.option("--duration", type=DURATION_S, default=None, help="Stop after this many seconds "
               "(default: at SIGINT / SIGTERM).")
-@click.option("--flush-interval", type=float, default=DEFAULT_FLUSH_INTERVAL_S,
+@click.option("--flush-interval", type=INTERVAL_S, default=DEFAULT_FLUSH_INTERVAL_S,
               show_default=True, help="Seconds between two flushes of the log to disk.")
 @click.option("--topic", default=RECEIVED_PACKETS, show_default=True)
 @click.option("--force", is_flag=True, help="Replace --out if it exists, or record even "
@@ -105,7 +107,15 @@ def udp(listen: str, out: Path, duration: float | None, flush_interval: float,
             f"listening on {where}{note}, recording to {out}", err=True))
     click.echo(f"recorded {stats.recorded} packets ({stats.datagrams} datagrams, "
                f"{stats.hellos} hello, {stats.malformed_total} malformed, "
-               f"{stats.unnamed_dropped} without names) to {out}")
+               f"{stats.unnamed_dropped} without names, {stats.foreign} from other senders, "
+               f"{stats.renamed} renaming hello) to {out}"
+               + (f" from {stats.sender}" if stats.sender else ""))
+    if stats.intruded:
+        others = ", ".join(stats.foreign_senders)
+        click.echo(f"teleoplog: warning: {stats.foreign} datagrams from other senders"
+                   + (f" ({others})" if others else "") + f" and {stats.renamed} HELLOs "
+                   f"renaming the channels were ignored: only {stats.sender}'s stream is "
+                   "recorded", err=True)
 
 
 COMMANDS = [stream]

@@ -8,6 +8,7 @@ import click
 
 from teleoplog.data.tasks import DATASETS
 from teleoplog_cli.lazy import LazyGroup
+from teleoplog_cli.options import SEED, output_folder
 
 
 @click.group(cls=LazyGroup, lazy_commands={"udp": "net"}, attribute="RECORD_SUBCOMMANDS")
@@ -19,8 +20,9 @@ def record() -> None:
 @click.option("--dataset", type=click.Choice(DATASETS + ("all",)), default="multiple-tasks",
               show_default=True, help="Which of the paper's datasets (Appendix II).")
 @click.option("--out", type=click.Path(path_type=Path), required=True,
+              callback=output_folder,
               help="Output folder: OUT/<split>/<task>/<n>.mcap (OUT/<dataset>/... for all).")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True)
 def synth(dataset: str, out: Path, seed: int) -> None:
     """Generate synthetic demonstrations shaped like the paper's datasets."""
     from teleoplog.data.demo_logs import write_dataset

@@ -9,7 +9,7 @@ import click
 
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 from teleoplog_cli.commands.batch import batch_options, run_batch
-from teleoplog_cli.options import apply_options, output_file
+from teleoplog_cli.options import DELAY_S, SEED, WORKERS, apply_options, output_file, output_folder
 from teleoplog_cli.progress import StageProgress
 
 
@@ -33,11 +33,11 @@ def replay_options(function):
                           "(`record udp`: by sequence number, with its losses) or a CSV "
                           "of delays, instead of --forward-delay (--loss and --duplicate "
                           "add to it)."),
-        click.option("--backward-delay", "backward_delay_s", type=float, default=0.75,
+        click.option("--backward-delay", "backward_delay_s", type=DELAY_S, default=0.75,
                      show_default=True, help="Deterministic backward delay tau_b,D in s."),
         click.option("--backward-delay-model", default=None,
                      help="A jittery backward delay model (replaces --backward-delay)."),
-        click.option("--jitter-buffer", "jitter_buffer_s", type=float, default=0.0,
+        click.option("--jitter-buffer", "jitter_buffer_s", type=DELAY_S, default=0.0,
                      show_default=True, help="Operator-side jitter buffer length d in s (S7)."),
         click.option("--adaptive-buffer", is_flag=True,
                      help="An adaptive jitter buffer instead of a fixed one."),
@@ -49,12 +49,12 @@ def replay_options(function):
                           "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
-        click.option("--reference-lowpass", "reference_lowpass_s", type=float, default=0.0,
+        click.option("--reference-lowpass", "reference_lowpass_s", type=DELAY_S, default=0.0,
                      show_default=True,
                      help="Low-pass the robot side's references with this time constant "
                           "(s): smooths the staircase a jittery network makes, which a "
                           "simulated robot cannot follow (docs/simulation.md); 0: none."),
-        click.option("--seed", type=int, default=0, show_default=True),
+        click.option("--seed", type=SEED, default=0, show_default=True),
     ]
     return apply_options(function, options)
 
@@ -146,10 +146,12 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
     """Replay every log of PATHS into OUT (same relative layout); exit 1 if any failed."""
     from teleoplog.batch import check_workers
     from teleoplog.replay.api import fall_warning, load_model, replay_job
+    from teleoplog.replay.loop import check_network
 
     model = options["model"]
     config = _config(options, ctx)
     check_workers(workers)
+    check_network(config)  # a bad delay spec is one error, not one per job
     load_model(model, config.predictor)  # a bad model is one error, not one per job
     ctx.exit(run_batch("replay", "replayed", replay_job, paths, out,
                        {"model": str(model) if model else None, "config": config.to_dict()},
@@ -158,15 +160,17 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
 
 @click.command()
 @click.option("--out", type=click.Path(path_type=Path), default=Path("demo_out"),
+              callback=output_folder,
               show_default=True, help="Where the model, replays and table go.")
-@click.option("--workers", type=int, default=2, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--workers", type=WORKERS, default=2, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True)
 def demo(out: Path, workers: int, seed: int) -> None:
     """Train on the sample logs, replay the test motions at 1.5 s round trip with and
     without compensation, and print a Table S2-like summary."""
     from teleoplog.analysis.tables import format_table_s2
     from teleoplog.demo import run_demo
 
+    out.mkdir(parents=True, exist_ok=True)  # an output folder it cannot make fails first
     with StageProgress() as progress:
         result = run_demo(out, workers=workers, seed=seed,
                           progress=lambda _result: progress.step(), on_stage=progress.stage)
