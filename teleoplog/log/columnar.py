@@ -7,12 +7,21 @@ varying field set to all-zero and to all-one bytes: the bytes that differ are th
 varying ones. All payloads of that length are then stacked into one byte matrix and the
 stamps and values are read with a single numpy view. A payload whose fixed bytes differ
 from the first one (other names, say) is decoded message by message, so the result is
-always what per-message decoding gives.
+always what per-message decoding gives. This fast path is taken only when the file's
+definition of the type is the project's own; it reads chunk by chunk into preallocated
+arrays.
+
+Any other type (one teleoplog does not know, decoded by the file's own schema) is read
+by its numeric leaves, named by their dotted paths (``value``, ``pose.position.x``,
+``data[3]``), message by message: strings, bytes and the header are left out, and the
+header stamp, when there is one, gives the row's stamp (else the log time does).
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
+import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -85,31 +94,47 @@ _SCALAR_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 
 
-def _read_tf_topic(reader: LogReader, topic: str, log_times: np.ndarray,
-                   payloads: list[bytes]) -> Columns:
+def _read_tf_topic(reader: LogReader, topic: str) -> Columns:
     """TFMessage as columns ``<child>.x .. <child>.qw``, one row per message.
 
     Every message must carry the same child frames in the same order (what teleoplog
     writes); the stamp is the first transform's.
     """
     axes = ("x", "y", "z", "qx", "qy", "qz", "qw")
-    rows, stamps, names = [], [], None
-    for i, payload in enumerate(payloads):
-        msg = reader.decode(topic, payload)
-        children = tuple(tf.child_frame_id for tf in msg.transforms)
-        if names is None:
-            names = children
-        elif children != names:
-            raise LogFormatError(f"topic {topic!r}: the set of frames changes at message {i}")
-        row = []
-        for tf in msg.transforms:
-            tr, rot = tf.transform.translation, tf.transform.rotation
-            row.extend((tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w))
-        rows.append(row)
-        stamps.append(stamp_to_ns(msg.transforms[0].header.stamp) if msg.transforms else 0)
+    rows, stamps, names, log_times = [], [], None, []
+    for times, payloads in reader.batches(topic):
+        log_times.append(times)
+        for payload in payloads:
+            msg = reader.decode(topic, payload)
+            children = tuple(tf.child_frame_id for tf in msg.transforms)
+            if names is None:
+                names = children
+            elif children != names:
+                raise LogFormatError(f"topic {topic!r}: the set of frames changes at message "
+                                     f"{len(rows)}")
+            row = []
+            for tf in msg.transforms:
+                tr, rot = tf.transform.translation, tf.transform.rotation
+                row.extend((tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w))
+            rows.append(row)
+            stamps.append(stamp_to_ns(msg.transforms[0].header.stamp) if msg.transforms else 0)
     columns = tuple(f"{child}.{axis}" for child in (names or ()) for axis in axes)
     values = np.array(rows, dtype=np.float64).reshape(len(rows), len(columns))
-    return Columns(np.array(stamps, dtype=np.int64), values, columns, log_times)
+    return _in_log_time_order(Columns(np.array(stamps, dtype=np.int64), values, columns,
+                                      _concatenate(log_times)))
+
+
+def _concatenate(parts: list[np.ndarray]) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+
+
+def _in_log_time_order(columns: Columns) -> Columns:
+    """Rows sorted by log time (stable), as :meth:`LogReader.raw` gives them."""
+    times = columns.log_times_ns
+    if times.size < 2 or not np.any(np.diff(times) < 0):
+        return columns
+    order = np.argsort(times, kind="stable")
+    return Columns(columns.stamps_ns[order], columns.values[order], columns.names, times[order])
 
 
 def _get(msg: Any, dotted: str) -> Any:
@@ -125,33 +150,44 @@ def read_columns(reader: LogReader, topic: str, field: str | None = None) -> Col
     JointState, ``values`` of a ReferenceVector or Packet, ``beta`` or ``scalars``
     (alpha, tau_f, tau_b) of a PredictorState, ``point`` of a PointStamped, ``pose`` of
     a PoseStamped.
+
+    Any other type (one teleoplog does not know, decoded by the file's own schema) reads
+    by :func:`read_generic_columns`: ``field`` is a dotted
+    path to a number, an array of numbers or a message of them (None: every numeric
+    field). Reads go chunk by chunk: memory is the arrays returned plus one chunk.
     """
     typename = reader.topic_type(topic)
-    log_times, payloads = reader.raw(topic)
     scalar_fields = _SCALAR_FIELDS.get(typename, {})
-    field = field or _DEFAULT_FIELD.get(typename) or next(iter(scalar_fields), None)
-    if field in _ARRAY_SPECS.get(typename, {}):
-        return _read_array_topic(reader, topic, typename, _ARRAY_SPECS[typename][field],
-                                 log_times, payloads)
-    if typename == t.TF_MESSAGE and field in (None, "transforms"):
-        return _read_tf_topic(reader, topic, log_times, payloads)
-    if field in _SCALAR_FIELDS.get(typename, {}):
-        return _read_scalar_topic(reader, topic, _SCALAR_FIELDS[typename][field],
-                                  log_times, payloads)
-    raise SchemaError(f"topic {topic!r} ({typename}) has no numeric field {field!r} to read")
+    default = _DEFAULT_FIELD.get(typename) or next(iter(scalar_fields), None)
+    chosen = field or default
+    try:
+        if chosen in _ARRAY_SPECS.get(typename, {}):
+            return _read_array_topic(reader, topic, typename, _ARRAY_SPECS[typename][chosen])
+        if typename == t.TF_MESSAGE and chosen in (None, "transforms"):
+            return _read_tf_topic(reader, topic)
+        if chosen in scalar_fields:
+            return _read_scalar_topic(reader, topic, scalar_fields[chosen])
+    except AttributeError as error:  # a file's own definition of a known type, other fields
+        raise SchemaError(f"topic {topic!r} ({typename}) lacks a field: {error}") from None
+    if typename in _ARRAY_SPECS or typename in _SCALAR_FIELDS or typename == t.TF_MESSAGE:
+        raise SchemaError(f"topic {topic!r} ({typename}) has no numeric field {field!r} to read")
+    return read_generic_columns(reader, topic, field)
 
 
-def _read_scalar_topic(reader: LogReader, topic: str, fields: tuple[str, ...],
-                       log_times: np.ndarray, payloads: list[bytes]) -> Columns:
-    n = len(payloads)
-    stamps = np.empty(n, dtype=np.int64)
-    values = np.empty((n, len(fields)), dtype=np.float64)
-    for i, payload in enumerate(payloads):
-        msg = reader.decode(topic, payload)
-        stamps[i] = stamp_to_ns(msg.header.stamp)
-        values[i] = [float(_get(msg, f)) for f in fields]
+def _read_scalar_topic(reader: LogReader, topic: str, fields: tuple[str, ...]) -> Columns:
+    stamps: list[int] = []
+    rows: list[list[float]] = []
+    log_times = []
+    for times, payloads in reader.batches(topic):
+        log_times.append(times)
+        for payload in payloads:
+            msg = reader.decode(topic, payload)
+            stamps.append(stamp_to_ns(msg.header.stamp))
+            rows.append([float(_get(msg, f)) for f in fields])
     names = tuple(f.rsplit(".", 1)[-1] for f in fields)
-    return Columns(stamps, values, names, log_times)
+    values = np.array(rows, dtype=np.float64).reshape(len(rows), len(fields))
+    return _in_log_time_order(Columns(np.array(stamps, dtype=np.int64), values, names,
+                                      _concatenate(log_times)))
 
 
 @dataclass(frozen=True)
@@ -207,52 +243,108 @@ def _layout(msg: Any, spec: _ArraySpec, typename: str) -> _Layout | None:
     return _Layout(_runs(fixed_mask), values_offset, stamp_offset)
 
 
-def _read_array_topic(reader: LogReader, topic: str, typename: str, spec: _ArraySpec,
-                      log_times: np.ndarray, payloads: list[bytes]) -> Columns:
-    n = len(payloads)
-    if n == 0:
-        return Columns(np.zeros(0, np.int64), np.zeros((0, 0)), (), log_times)
-    first = reader.decode(topic, payloads[0])
-    names = tuple(spec.names_of(first))
-    width = len(getattr(first, spec.array_field))
-    stamps = np.empty(n, dtype=np.int64)
-    values = np.empty((n, width), dtype=np.float64)
-    done = np.zeros(n, dtype=bool)
-    lengths = np.fromiter((len(p) for p in payloads), dtype=np.int64, count=n)
-    for length in np.unique(lengths):
-        rows = np.flatnonzero(lengths == length)
-        template = reader.decode(topic, payloads[rows[0]])
-        same_shape = len(getattr(template, spec.array_field)) == width
-        if tuple(spec.names_of(template)) != names or not same_shape:
-            continue
-        layout = _layout(template, spec, typename)
-        if layout is None:
-            continue
-        block = np.frombuffer(b"".join(payloads[i] for i in rows), np.uint8).reshape(len(rows), -1)
-        same = np.ones(len(rows), dtype=bool)
-        for start, stop in layout.fixed_runs:
-            same &= (block[:, start:stop] == block[0, start:stop]).all(axis=1)
-        good = rows[same]
-        block = block[same]
-        o = layout.stamp_offset
-        sec = np.ascontiguousarray(block[:, o:o + 4]).view("<i4")[:, 0].astype(np.int64)
-        nanosec = np.ascontiguousarray(block[:, o + 4:o + 8]).view("<u4")[:, 0].astype(np.int64)
-        stamps[good] = sec * 1_000_000_000 + nanosec
-        if width:
-            v = layout.values_offset
-            values[good] = np.ascontiguousarray(block[:, v:v + 8 * width]).view("<f8")
-        done[good] = True
-    for i in np.flatnonzero(~done):
-        msg = reader.decode(topic, payloads[i])
-        if tuple(spec.names_of(msg)) != names:
-            raise LogFormatError(f"topic {topic!r}: channel names change at message {i}")
-        row = getattr(msg, spec.array_field)
-        if len(row) != width:
-            raise LogFormatError(f"topic {topic!r}: {spec.array_field} has {len(row)} values at "
-                                 f"message {i}, {width} in the first message")
-        stamps[i] = stamp_to_ns(msg.header.stamp)
-        values[i] = row
-    return Columns(stamps, values, names, log_times)
+class _Rows:
+    """Output arrays of a known size, grown (doubled) only if the index counted too few."""
+
+    def __init__(self, capacity: int, width: int) -> None:
+        self.stamps = np.empty(capacity, dtype=np.int64)
+        self.values = np.empty((capacity, width), dtype=np.float64)
+        self.log_times = np.empty(capacity, dtype=np.int64)
+        self.filled = 0
+
+    def take(self, count: int) -> slice:
+        """Room for ``count`` more rows; the slice they go to."""
+        need = self.filled + count
+        if need > len(self.stamps):
+            size = max(need, 2 * len(self.stamps))
+            self.stamps = np.resize(self.stamps, size)
+            self.values = np.resize(self.values, (size, self.values.shape[1]))
+            self.log_times = np.resize(self.log_times, size)
+        rows = slice(self.filled, need)
+        self.filled = need
+        return rows
+
+    def columns(self, names: tuple[str, ...]) -> Columns:
+        n = self.filled
+        if n == len(self.stamps):
+            return Columns(self.stamps, self.values, names, self.log_times)
+        return Columns(self.stamps[:n].copy(), self.values[:n].copy(), names,
+                       self.log_times[:n].copy())
+
+
+def _read_array_topic(reader: LogReader, topic: str, typename: str,
+                      spec: _ArraySpec) -> Columns:
+    """A float64 array field of every message, chunk by chunk into preallocated arrays.
+
+    Payloads whose fixed bytes match a template of their length are read by one numpy
+    view per chunk (when the file's type is the project's own); the others are decoded.
+    """
+    fast = reader.uses_project_type(topic)
+    names: tuple[str, ...] | None = None
+    width = 0
+    out: _Rows | None = None
+    layouts: dict[int, tuple[_Layout | None, np.ndarray]] = {}
+    for log_times, payloads in reader.batches(topic):
+        if names is None:
+            first = reader.decode(topic, payloads[0])
+            names = tuple(spec.names_of(first))
+            width = len(getattr(first, spec.array_field))
+            out = _Rows(reader.topics()[topic].count, width)
+        assert out is not None
+        n = len(payloads)
+        rows_out = out.take(n)
+        stamps = out.stamps[rows_out]
+        values = out.values[rows_out]
+        out.log_times[rows_out] = log_times
+        done = np.zeros(n, dtype=bool)
+        lengths = np.fromiter((len(p) for p in payloads), dtype=np.int64, count=n)
+        for length in np.unique(lengths) if fast else ():
+            rows = np.flatnonzero(lengths == length)
+            if int(length) not in layouts:
+                layouts[int(length)] = _template(reader, topic, typename, spec,
+                                                 payloads[rows[0]], names, width)
+            layout, template = layouts[int(length)]
+            if layout is None:
+                continue
+            block = np.frombuffer(b"".join(payloads[i] for i in rows),
+                                  np.uint8).reshape(len(rows), -1)
+            same = np.ones(len(rows), dtype=bool)
+            for start, stop in layout.fixed_runs:
+                same &= (block[:, start:stop] == template[start:stop]).all(axis=1)
+            good = rows[same]
+            block = block[same]
+            o = layout.stamp_offset
+            sec = np.ascontiguousarray(block[:, o:o + 4]).view("<i4")[:, 0].astype(np.int64)
+            nanosec = np.ascontiguousarray(block[:, o + 4:o + 8]).view("<u4")[:, 0]
+            stamps[good] = sec * 1_000_000_000 + nanosec.astype(np.int64)
+            if width:
+                v = layout.values_offset
+                values[good] = np.ascontiguousarray(block[:, v:v + 8 * width]).view("<f8")
+            done[good] = True
+        for i in np.flatnonzero(~done):
+            msg = reader.decode(topic, payloads[i])
+            where = rows_out.start + int(i)
+            if tuple(spec.names_of(msg)) != names:
+                raise LogFormatError(f"topic {topic!r}: channel names change at message {where}")
+            row = getattr(msg, spec.array_field)
+            if len(row) != width:
+                raise LogFormatError(f"topic {topic!r}: {spec.array_field} has {len(row)} values "
+                                     f"at message {where}, {width} in the first message")
+            stamps[i] = stamp_to_ns(msg.header.stamp)
+            values[i] = row
+    if out is None:
+        return Columns(np.zeros(0, np.int64), np.zeros((0, 0)), (), np.zeros(0, np.int64))
+    return _in_log_time_order(out.columns(names or ()))
+
+
+def _template(reader: LogReader, topic: str, typename: str, spec: _ArraySpec, payload: bytes,
+              names: tuple[str, ...], width: int) -> tuple[_Layout | None, np.ndarray]:
+    """The byte layout of the payloads of one length (None: decode them one by one)."""
+    template = reader.decode(topic, payload)
+    same_shape = len(getattr(template, spec.array_field)) == width
+    if tuple(spec.names_of(template)) != names or not same_shape:
+        return None, np.zeros(0, np.uint8)
+    return _layout(template, spec, typename), np.frombuffer(payload, np.uint8)
 
 
 def numeric_fields(typename: str) -> tuple[str, ...]:
@@ -266,3 +358,101 @@ def numeric_fields(typename: str) -> tuple[str, ...]:
     if typename == t.TF_MESSAGE:
         fields.append("transforms")
     return tuple(fields)
+
+
+# -- any other type: its numeric leaves, message by message ---------------------------------
+def _children(value: Any) -> list[tuple[str, Any]] | None:
+    """The named parts of a message (dataclass or dict), or None for anything else."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return [(f.name, getattr(value, f.name)) for f in dataclasses.fields(value)]
+    if isinstance(value, dict):
+        return [(str(k), v) for k, v in value.items()]
+    return None
+
+
+def _flatten(value: Any, path: str, names: list[str], values: list[float]) -> None:
+    if isinstance(value, bool | numbers.Real | np.bool_):
+        names.append(path)
+        values.append(float(value))
+        return
+    if isinstance(value, np.ndarray) and value.dtype.kind in "biuf":
+        flat = value.reshape(-1)
+        names.extend(f"{path}[{i}]" for i in range(len(flat)))
+        values.extend(flat.astype(np.float64).tolist())
+        return
+    if isinstance(value, list | tuple):
+        for i, item in enumerate(value):
+            _flatten(item, f"{path}[{i}]", names, values)
+        return
+    parts = _children(value)
+    for name, item in parts or ():
+        _flatten(item, f"{path}.{name}" if path else name, names, values)
+
+
+def _get_any(msg: Any, dotted: str) -> Any:
+    value = msg
+    for part in dotted.split("."):
+        if isinstance(value, dict) and part in value:
+            value = value[part]
+        elif not isinstance(value, dict) and dataclasses.is_dataclass(value) and hasattr(
+                value, part):
+            value = getattr(value, part)
+        else:
+            raise KeyError(part)
+    return value
+
+
+def _stamp(msg: Any) -> int | None:
+    try:
+        stamp = _get_any(msg, "header.stamp")
+        return int(_get_any(stamp, "sec")) * 1_000_000_000 + int(_get_any(stamp, "nanosec"))
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def leaves(msg: Any, field: str | None) -> tuple[list[str], list[float]]:
+    """The numeric leaves of ``msg`` (under ``field``), names and values."""
+    names: list[str] = []
+    values: list[float] = []
+    if field is None:
+        for name, item in _children(msg) or ():
+            if name != "header":
+                _flatten(item, name, names, values)
+    else:
+        _flatten(_get_any(msg, field), field, names, values)
+    return names, values
+
+
+def read_generic_columns(reader: LogReader, topic: str, field: str | None) -> Columns:
+    """``topic`` as columns of the numbers under ``field`` (None: all), message by message."""
+    typename = reader.topic_type(topic) or "untyped"
+    names: tuple[str, ...] | None = None
+    rows: list[list[float]] = []
+    stamps: list[int] = []
+    log_times = []
+    for times, payloads in reader.batches(topic):
+        log_times.append(times)
+        for log_time, payload in zip(times.tolist(), payloads, strict=True):
+            msg = reader.decode(topic, payload)
+            try:
+                row_names, row = leaves(msg, field)
+            except KeyError as error:
+                known = ", ".join(n for n, _ in _children(msg) or ())
+                raise SchemaError(f"topic {topic!r} ({typename}) has no field {field!r} "
+                                  f"({error.args[0]!r} missing; fields: {known})") from None
+            if names is None:
+                if not row_names:
+                    raise SchemaError(f"topic {topic!r} ({typename}) has no numeric field "
+                                      f"{'to read' if field is None else repr(field)}")
+                names = tuple(row_names)
+            elif len(row) != len(names):
+                raise LogFormatError(f"topic {topic!r}: {len(row)} numbers at message "
+                                     f"{len(rows)}, {len(names)} in the first message")
+            rows.append(row)
+            stamp = _stamp(msg)
+            stamps.append(log_time if stamp is None else stamp)
+    width = len(names or ())
+    values = np.array(rows, dtype=np.float64).reshape(len(rows), width)
+    times = np.concatenate(log_times) if log_times else np.zeros(0, dtype=np.int64)
+    return _in_log_time_order(Columns(np.array(stamps, dtype=np.int64), values, names or (),
+                                      times))

@@ -1,46 +1,49 @@
 """MCAP reader: topics, metadata, attachments, messages by topic and time range.
 
-The file is read in one sequential pass, which also serves files that were never
-finished (a crash, SIGKILL): everything up to the last whole record is kept and a
-:class:`TruncatedLogWarning` says how much was recovered. Every chunk is checked against
-its CRC-32 (and its declared size) before any of its records is used: a damaged chunk
-(bytes flipped on disk, a bad copy) is skipped whole, the pass goes on with the next
-record, and a :class:`DamagedLogWarning` says how many chunks and bytes were lost. The
-reader never returns bytes it could not check, and never raises anything but
-:class:`LogFormatError` (or a subclass) on a bad file.
+A finished log is opened from its summary (:mod:`teleoplog.log.mcap_file`): topics,
+counts, times and metadata come without reading a chunk, and a read of some topics or
+of a time range reads only the chunks that hold them, one at a time. Every chunk is
+checked against its CRC-32 (and its declared size) before any of its records is used: a
+damaged chunk (bytes flipped on disk, a bad copy) is skipped whole, and a
+:class:`DamagedLogWarning` says how many chunks and messages were lost (:meth:`check`
+reads them all, as ``teleoplog info --check`` does).
+
+A file that was never finished (a crash, SIGKILL), or whose summary is missing or
+damaged, is indexed by one sequential pass that keeps everything up to the last whole
+record; a :class:`TruncatedLogWarning` (or :class:`DamagedLogWarning`) says how much was
+recovered. The reader never returns bytes it could not check, and never raises anything
+but :class:`LogFormatError` (or a subclass) on a bad file.
+
+Messages are decoded by the file's own schemas (:mod:`teleoplog.log.file_types`), so a
+log with types teleoplog does not know reads as well as its own.
 """
 
 from __future__ import annotations
 
-import io
+import heapq
 import json
-import struct
 import warnings
-import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import lz4.frame
 import numpy as np
-import zstandard
-from mcap.data_stream import ReadDataStream
-from mcap.opcode import Opcode
-from mcap.records import Attachment, Channel, Metadata, Schema, Statistics
+from mcap.records import Attachment
 
 from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
-from teleoplog.log import types as t
+from teleoplog.log.file_types import Decoder, FileTypes, SchemaMismatchWarning
+from teleoplog.log.mcap_file import (
+    MAX_CHUNK_BYTES,
+    MCAP_MAGIC,
+    DamagedChunk,
+    Entry,
+    McapFile,
+    Span,
+)
 
-MCAP_MAGIC = b"\x89MCAP0\r\n"
-MAX_CHUNK_BYTES = 1 << 30
-"""The largest uncompressed chunk accepted (teleoplog writes 1 MiB chunks): a damaged
-size field must not make the reader allocate gigabytes."""
-_INT64_MAX = (1 << 63) - 1
-_MESSAGE_PREFIX = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
-_CHUNK_PREFIX = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed crc
-_PARSED_RECORDS = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.METADATA: Metadata,
-                   Opcode.ATTACHMENT: Attachment}
+__all__ = ["MAX_CHUNK_BYTES", "MCAP_MAGIC", "DamagedLogWarning", "LogReader",
+           "SchemaMismatchWarning", "TopicInfo", "TruncatedLogWarning"]
 
 
 class TruncatedLogWarning(UserWarning):
@@ -49,10 +52,6 @@ class TruncatedLogWarning(UserWarning):
 
 class DamagedLogWarning(TruncatedLogWarning):
     """Some chunks of a log failed their integrity check and were skipped."""
-
-
-class _DamagedChunk(Exception):
-    """A chunk whose bytes cannot be trusted (CRC, size or structure)."""
 
 
 @dataclass(frozen=True)
@@ -64,150 +63,61 @@ class TopicInfo:
     count: int
 
 
-@dataclass
-class _TopicData:
-    typename: str
-    log_times: list[int]
-    payloads: list[bytes]
-
-
-def _log_time(value: int) -> int:
-    """An MCAP log time (uint64) that fits teleoplog's int64 nanoseconds."""
-    if value > _INT64_MAX:
-        raise ValueError(f"log time {value} out of range")
-    return value
-
-
 class LogReader:
-    """Read a teleoplog (or any ROS 2 CDR) MCAP log."""
+    """Read a teleoplog (or any ROS 2 / ROS 1 / JSON) MCAP log."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        if self.path.is_dir():
-            raise LogFormatError(f"{self.path} is a folder, not an MCAP file")
-        try:
-            data = self.path.read_bytes()
-        except FileNotFoundError:
-            raise LogFormatError(f"no such file: {self.path}") from None
-        self._schemas: dict[int, Schema] = {}
-        self._channels: dict[int, Channel] = {}
-        self._topics: dict[str, _TopicData] = {}
-        self._by_channel: dict[int, _TopicData] = {}
-        self._metadata: dict[str, dict[str, str]] = {}
-        self._attachments: list[Attachment] = []
-        self._orphans: dict[int, list[tuple[int, bytes]]] = {}
+        self._file = McapFile(self.path)
+        index = self._index = self._file.index()
+        self._types = FileTypes(self.path.name, index.schemas)
+        self._counts = dict(index.counts)
+        self._topic_channels: dict[str, list[int]] = {}
+        for channel_id in sorted(self._counts):
+            topic = index.channels[channel_id].topic
+            self._topic_channels.setdefault(topic, []).append(channel_id)
         self.recovered = False
         """True when the file was not finished or had damaged chunks: read in part."""
-        self.damaged_chunks = 0
-        self.damaged_bytes = 0
+        self.damaged_chunks = index.damaged_chunks
+        self.damaged_bytes = index.damaged_bytes
         self.missing_records = 0
         """Records the file's own Statistics count but the pass did not meet (damaged)."""
         self.recovery_note: str | None = None
-        self._statistics: Statistics | None = None
-        self._chunks_seen = self._metadata_seen = 0
-        self._read_all(data)
+        self._cut: Exception | None = index.cut
+        self._lost = 0
+        if not index.from_summary:
+            self._check_scan()
 
-    def _read_all(self, data: bytes) -> None:
-        """One pass over the records; index records are skipped, chunks checked and parsed."""
-        if len(data) < len(MCAP_MAGIC) or data[: len(MCAP_MAGIC)] != MCAP_MAGIC:
-            raise LogFormatError(f"{self.path} is not an MCAP file")
-        offset, size = len(MCAP_MAGIC), len(data)
-        header_read = False
-        cut: Exception | None = None
-        try:
-            while True:
-                if offset + 9 > size:
-                    raise EOFError("record header cut short")
-                opcode = data[offset]
-                (length,) = struct.unpack_from("<Q", data, offset + 1)
-                start, offset = offset + 9, offset + 9 + length
-                if offset > size:
-                    raise EOFError("record cut short")
-                if not header_read:
-                    if opcode != Opcode.HEADER:
-                        raise LogFormatError(f"{self.path} is not an MCAP file (no header record)")
-                    header_read = True
-                    continue
-                if opcode == Opcode.CHUNK:
-                    self._chunks_seen += 1
-                    try:
-                        self._read_chunk(data, start, offset)
-                    except _DamagedChunk:
-                        self.damaged_chunks += 1
-                        self.damaged_bytes += length
-                elif opcode == Opcode.MESSAGE:
-                    channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(data, start)
-                    self._add_message(channel_id, _log_time(log_time),
-                                      data[start + _MESSAGE_PREFIX.size:offset])
-                elif opcode in _PARSED_RECORDS:
-                    record = _PARSED_RECORDS[opcode].read(
-                        ReadDataStream(io.BytesIO(data[start:offset])))
-                    self._keep(record)
-                    self._metadata_seen += isinstance(record, Metadata)
-                elif opcode == Opcode.STATISTICS:
-                    self._statistics = Statistics.read(
-                        ReadDataStream(io.BytesIO(data[start:offset])))
-                if opcode == Opcode.FOOTER:
-                    if data[offset:] != MCAP_MAGIC:
-                        raise EOFError("the closing magic bytes are missing")
-                    break
-        except LogFormatError:
-            raise
-        except Exception as error:  # whatever a cut or damaged record makes a parser raise
-            if not header_read:
-                raise LogFormatError(
-                    f"{self.path} is cut short before the end of its MCAP header: "
-                    "nothing to recover") from None
-            cut = error
-        stats = self._statistics if cut is None else None
+    # -- damage ----------------------------------------------------------------------
+    def _check_scan(self) -> None:
+        index = self._index
+        stats = index.statistics if index.cut is None else None
         if stats is not None:  # a record whose opcode was damaged is skipped as unknown
-            self.missing_records = (max(0, stats.chunk_count - self._chunks_seen)
-                                    + max(0, stats.metadata_count - self._metadata_seen)
-                                    + max(0, stats.attachment_count - len(self._attachments)))
-        lost = self._adopt_orphans(damaged=cut is not None or self.damaged_chunks > 0
-                                   or self.missing_records > 0)
+            self.missing_records = (
+                max(0, stats.chunk_count - index.chunks_seen)
+                + max(0, stats.metadata_count - index.metadata_seen)
+                + max(0, stats.attachment_count - len(index.attachments)))
+        if index.unknown:
+            if index.cut is None and not index.damaged_chunks and not self.missing_records:
+                raise LogFormatError(
+                    f"{self.path}: message on unknown channel {min(index.unknown)}")
+            self._lost = sum(index.unknown.values())
         if stats is not None and not self.missing_records:
-            read = sum(len(d.log_times) for d in self._topics.values())
-            self.missing_records = max(0, stats.message_count - read)
-        if cut is not None or self.damaged_chunks or self.missing_records:
-            self._note_recovery(cut, size, lost)
+            self.missing_records = max(0, stats.message_count - sum(self._counts.values()))
+        if index.cut is not None or self.damaged_chunks or self.missing_records:
+            self._note_recovery()
 
     @property
     def damaged(self) -> bool:
         """True when chunks failed their check or records the summary counts are missing."""
         return bool(self.damaged_chunks or self.missing_records)
 
-    def _adopt_orphans(self, damaged: bool) -> int:
-        """Messages met before their channel record (its chunk was damaged) join their topic
-        if the channel turned up later (the summary repeats it); returns how many did not."""
-        lost = 0
-        for channel_id, rows in self._orphans.items():
-            if channel_id not in self._channels:
-                if not damaged:
-                    raise LogFormatError(f"{self.path}: message on unknown channel {channel_id}")
-                lost += len(rows)
-                continue
-            for log_time, payload in rows:
-                self._add_message(channel_id, log_time, payload)
-        self._orphans.clear()
-        return lost
-
-    def _keep(self, record: object) -> None:
-        if isinstance(record, Schema):
-            self._schemas[record.id] = record
-        elif isinstance(record, Channel):
-            self._channels[record.id] = record
-        elif isinstance(record, Metadata):
-            self._metadata[record.name] = dict(record.metadata)
-        elif isinstance(record, Attachment):
-            self._attachments.append(record)
-
-    def _note_recovery(self, cut: Exception | None, size: int, lost: int) -> None:
-        count = sum(len(d.log_times) for d in self._topics.values())
+    def _note_recovery(self, stacklevel: int = 3) -> None:
+        count = sum(self._counts.values())
         self.recovered = True
         parts = []
-        if cut is not None:
-            parts.append(f"was not finished ({type(cut).__name__})")
+        if self._cut is not None:
+            parts.append(f"was not finished ({type(self._cut).__name__})")
         if self.damaged_chunks:
             parts.append(f"has {self.damaged_chunks} damaged chunk"
                          f"{'s' if self.damaged_chunks > 1 else ''} ({self.damaged_bytes} bytes, "
@@ -215,111 +125,76 @@ class LogReader:
         if self.missing_records:
             parts.append(f"misses {self.missing_records} of the records its summary counts "
                          "(damaged record headers)")
-        dropped = f", {lost} messages of unknown channels dropped" if lost else ""
+        dropped = f", {self._lost} messages of unknown channels dropped" if self._lost else ""
+        topics = sum(1 for channels in self._topic_channels.values()
+                     if any(self._counts.get(c) for c in channels))
         self.recovery_note = (
             f"{self.path.name} {' and '.join(parts)}: recovered {count} messages "
-            f"on {len(self._topics)} topics from {size} bytes{dropped}"
+            f"on {topics} topics from {self._file.size} bytes{dropped}"
         )
         category = DamagedLogWarning if self.damaged else TruncatedLogWarning
-        warnings.warn(self.recovery_note, category, stacklevel=4)  # at LogReader()
+        warnings.warn(self.recovery_note, category, stacklevel=stacklevel)
 
-    def _read_chunk(self, data: bytes, start: int, end: int) -> None:
-        """Check a chunk (size, CRC-32) and parse its records; all or nothing.
+    def _load(self, entry: Entry, channels: set[int] | None, warn: bool = True,
+              ) -> list[tuple[int, int, bytes]]:
+        """The checked messages of an entry (a damaged one is skipped and accounted)."""
+        if entry.damaged:
+            return []
+        try:
+            return self._file.read_entry(entry, channels)
+        except DamagedChunk:
+            pass
+        lost = {c: self._span(entry, c) for c in (entry.spans or entry.message_index)}
+        entry.damaged = True
+        self.damaged_chunks += 1
+        self.damaged_bytes += entry.length - 9
+        for channel_id, span in lost.items():
+            if channel_id in self._counts and span is not None:
+                self._counts[channel_id] = max(0, self._counts[channel_id] - span.count)
+        if warn:
+            self._note_recovery(stacklevel=5)
+        return []
 
-        Raises :class:`_DamagedChunk` when its bytes cannot be trusted, before any of its
-        records is kept. Messages are parsed without building a record object each.
-        """
-        try:
-            _, _, uncompressed_size, crc = _CHUNK_PREFIX.unpack_from(data, start)
-            at = start + _CHUNK_PREFIX.size
-            (name_length,) = struct.unpack_from("<I", data, at)
-            compression = data[at + 4:at + 4 + name_length].decode()
-            at += 4 + name_length
-            (records_length,) = struct.unpack_from("<Q", data, at)
-        except (struct.error, UnicodeDecodeError):
-            raise _DamagedChunk from None
-        if at + 8 + records_length > end or uncompressed_size > MAX_CHUNK_BYTES:
-            raise _DamagedChunk
-        compressed = data[at + 8:at + 8 + records_length]
-        try:
-            if compression == "zstd":
-                declared = zstandard.frame_content_size(compressed)
-                if declared not in (-1, uncompressed_size):
-                    raise _DamagedChunk  # never allocate what a damaged frame header says
-                body = zstandard.ZstdDecompressor().decompress(
-                    compressed, max_output_size=max(uncompressed_size, 1))
-            elif compression == "lz4":
-                body = lz4.frame.LZ4FrameDecompressor().decompress(
-                    compressed, max_length=uncompressed_size + 1)
-            elif compression == "":
-                body = compressed
-            else:  # MCAP knows no other: a damaged name (or a file from no MCAP writer)
-                raise _DamagedChunk
-        except _DamagedChunk:
-            raise
-        except Exception:  # zstd / lz4 errors on damaged frames
-            raise _DamagedChunk from None
-        if len(body) != uncompressed_size or (crc != 0 and zlib.crc32(body) != crc):
-            raise _DamagedChunk
-        records: list[object] = []
-        messages: list[tuple[int, int, bytes]] = []
-        try:
-            offset, end_of_chunk = 0, len(body)
-            while offset < end_of_chunk:
-                opcode = body[offset]
-                (length,) = struct.unpack_from("<Q", body, offset + 1)
-                start, offset = offset + 9, offset + 9 + length
-                if offset > end_of_chunk:
-                    raise _DamagedChunk
-                if opcode == Opcode.MESSAGE:
-                    channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(body, start)
-                    messages.append((channel_id, _log_time(log_time),
-                                     body[start + _MESSAGE_PREFIX.size:offset]))
-                elif opcode in _PARSED_RECORDS:
-                    records.append(_PARSED_RECORDS[opcode].read(
-                        ReadDataStream(io.BytesIO(body[start:offset]))))
-        except Exception:  # a CRC-valid chunk that is still not MCAP (written wrong)
-            raise _DamagedChunk from None
-        for record in records:
-            self._keep(record)
-        for channel_id, log_time, payload in messages:
-            self._add_message(channel_id, log_time, payload)
+    def check(self) -> bool:
+        """Read and check every chunk (bounded memory: one at a time); True if all are
+        whole. Damage found is warned about once, as when the file was opened."""
+        before = self.damaged_chunks
+        for entry in self._index.entries:
+            self._load(entry, set(), warn=False)
+        if self.damaged_chunks > before:
+            self._note_recovery()
+        return not self.damaged
 
-    def _add_message(self, channel_id: int, log_time: int, payload: bytes) -> None:
-        topic = self._by_channel.get(channel_id)
-        if topic is None:
-            channel = self._channels.get(channel_id)
-            if channel is None:  # its channel record may come later (a damaged chunk)
-                self._orphans.setdefault(channel_id, []).append((log_time, payload))
-                return
-            topic = self._topics.get(channel.topic)
-            if topic is None:
-                schema = self._schemas.get(channel.schema_id)
-                typename = schema.name if schema is not None else ""
-                topic = self._topics[channel.topic] = _TopicData(typename, [], [])
-            self._by_channel[channel_id] = topic
-        topic.log_times.append(log_time)
-        topic.payloads.append(payload)
+    def close(self) -> None:
+        """Close the file (also done when the reader is dropped)."""
+        self._file.close()
+
+    def __enter__(self) -> LogReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
     # -- summary -------------------------------------------------------------------
     def topics(self) -> dict[str, TopicInfo]:
         """Every topic with messages, by name."""
         return {
-            name: TopicInfo(name, d.typename, len(d.log_times))
-            for name, d in sorted(self._topics.items())
+            name: TopicInfo(name, self._typename(name),
+                            sum(self._counts.get(c, 0) for c in channels))
+            for name, channels in sorted(self._topic_channels.items())
         }
 
     def has_topic(self, topic: str) -> bool:
         """True if the log has messages on ``topic``."""
-        return topic in self._topics
+        return topic in self._topic_channels
 
     def metadata(self) -> dict[str, dict[str, str]]:
         """Metadata records, by name (values are strings, some JSON)."""
-        return dict(self._metadata)
+        return dict(self._index.metadata)
 
     def metadata_value(self, name: str, key: str, default: Any = None) -> Any:
         """One metadata value, JSON-decoded when it is JSON."""
-        raw = self._metadata.get(name, {}).get(key)
+        raw = self._index.metadata.get(name, {}).get(key)
         if raw is None:
             return default
         try:
@@ -328,27 +203,75 @@ class LogReader:
             return raw
 
     def attachments(self) -> list[Attachment]:
-        """Attachment records in file order."""
-        return list(self._attachments)
+        """Attachment records in file order (read when asked for)."""
+        found = (self._file.attachment(offset, length)
+                 for offset, length in sorted(self._index.attachments))
+        return [a for a in found if a is not None]
 
-    def time_range_ns(self) -> tuple[int, int] | None:
-        """First and last log time over all topics, or None for an empty log."""
-        times = [d.log_times for d in self._topics.values() if d.log_times]
-        if not times:
+    def time_range_ns(self, topic: str | None = None) -> tuple[int, int] | None:
+        """First and last log time of ``topic`` (None: over all topics), or None if empty.
+
+        Read from the chunk and message indexes: no chunk is decompressed for a file
+        whose summary holds them.
+        """
+        names = [topic] if topic is not None else list(self._topic_channels)
+        if topic is not None:
+            self._channels_of(topic)
+        channels = {c for name in names for c in self._topic_channels.get(name, ())}
+        if not channels:
             return None
-        return min(min(ts) for ts in times), max(max(ts) for ts in times)
+        entries = [e for e in self._index.entries if not e.damaged and e.may_hold(channels)]
+        first = self._extreme(sorted(entries, key=lambda e: e.start_ns), channels, last=False)
+        last = self._extreme(sorted(entries, key=lambda e: -e.end_ns), channels, last=True)
+        return None if first is None or last is None else (first, last)
+
+    def _extreme(self, entries: list[Entry], channels: set[int], last: bool) -> int | None:
+        best: int | None = None
+        for entry in entries:
+            bound = entry.end_ns if last else entry.start_ns
+            if best is not None and (bound < best if last else bound > best):
+                break
+            for channel_id in channels:
+                span = self._span(entry, channel_id)
+                if span is not None:
+                    value = span.last if last else span.first
+                    best = value if best is None else max(best, value) if last else min(best,
+                                                                                         value)
+        return best
+
+    def _span(self, entry: Entry, channel_id: int) -> Span | None:
+        """Messages of one channel in an entry: from a scan, the message index, or a read."""
+        if entry.spans is None:
+            span = self._file.message_index_span(entry, channel_id)
+            if span is not None or entry.damaged:
+                return span
+            spans: dict[int, Span] = {}
+            for c, log_time, _ in self._load(entry, None):
+                s = spans.setdefault(c, Span(0, log_time, log_time))
+                s.count += 1
+                s.first, s.last = min(s.first, log_time), max(s.last, log_time)
+            if not entry.damaged:
+                entry.spans = spans
+            return spans.get(channel_id)
+        return entry.spans.get(channel_id)
 
     # -- messages ------------------------------------------------------------------
-    def _topic(self, topic: str) -> _TopicData:
-        data = self._topics.get(topic)
-        if data is None:
-            known = ", ".join(sorted(self._topics)) or "none"
+    def _channels_of(self, topic: str) -> list[int]:
+        channels = self._topic_channels.get(topic)
+        if channels is None:
+            known = ", ".join(sorted(self._topic_channels)) or "none"
             raise TopicNotFoundError(f"{self.path} has no topic {topic!r} (topics: {known})")
-        return data
+        return channels
+
+    def _typename(self, topic: str) -> str:
+        return self._types.typename(self._index.channels[self._channels_of(topic)[0]])
+
+    def _decoder(self, topic: str) -> Decoder:
+        return self._types.decoder(self._index.channels[self._channels_of(topic)[0]])
 
     def topic_type(self, topic: str) -> str:
         """The message type name of a topic."""
-        return self._topic(topic).typename
+        return self._typename(topic)
 
     def expect_type(self, topic: str, *typenames: str) -> str:
         """The type of ``topic``; SchemaError unless it is one of ``typenames``."""
@@ -359,14 +282,35 @@ class LogReader:
                               f"messages, expected {expected}")
         return typename
 
+    def uses_project_type(self, topic: str) -> bool:
+        """True when ``topic`` decodes by the project's own definition of its type."""
+        return self._decoder(topic).project_type
+
+    def batches(self, topic: str, start_ns: int | None = None, end_ns: int | None = None,
+                ) -> Iterator[tuple[np.ndarray, list[bytes]]]:
+        """Log times and payloads of ``topic``, one chunk at a time in file order, read
+        only from the chunks that hold the topic in the (inclusive) time range."""
+        channels = set(self._channels_of(topic))
+        for entry in self._index.entries:
+            if not entry.overlaps(start_ns, end_ns) or not entry.may_hold(channels):
+                continue
+            rows = [(log_time, payload) for _, log_time, payload in self._load(entry, channels)
+                    if (start_ns is None or log_time >= start_ns)
+                    and (end_ns is None or log_time <= end_ns)]
+            if rows:
+                yield (np.fromiter((r[0] for r in rows), dtype=np.int64, count=len(rows)),
+                       [r[1] for r in rows])
+
     def raw(self, topic: str) -> tuple[np.ndarray, list[bytes]]:
         """Log times (int64 ns, sorted) and CDR payloads of one topic."""
-        data = self._topic(topic)
-        times = np.asarray(data.log_times, dtype=np.int64)
+        parts = list(self.batches(topic))
+        times = (np.concatenate([p[0] for p in parts]) if parts
+                 else np.zeros(0, dtype=np.int64))
+        payloads = [payload for _, batch in parts for payload in batch]
         if times.size > 1 and np.any(np.diff(times) < 0):
             order = np.argsort(times, kind="stable")
-            return times[order], [data.payloads[i] for i in order]
-        return times, data.payloads
+            return times[order], [payloads[i] for i in order]
+        return times, payloads
 
     def messages(
         self,
@@ -374,27 +318,49 @@ class LogReader:
         start_ns: int | None = None,
         end_ns: int | None = None,
     ) -> Iterator[tuple[str, int, Any]]:
-        """Decoded messages ``(topic, log_time_ns, message)`` in log-time order."""
-        names = list(self._topics) if topics is None else list(topics)
-        rows: list[tuple[int, int, str, bytes]] = []
-        for order, name in enumerate(names):
-            times, payloads = self.raw(name)
-            for log_time, payload in zip(times.tolist(), payloads, strict=True):
-                if start_ns is not None and log_time < start_ns:
-                    continue
-                if end_ns is not None and log_time > end_ns:
-                    continue
-                rows.append((log_time, order, name, payload))
-        rows.sort(key=lambda row: (row[0], row[1]))
-        for log_time, _, name, payload in rows:
-            yield name, log_time, self.decode(name, payload)
+        """Decoded messages ``(topic, log_time_ns, message)`` in log-time order (at equal
+        times, in the order the topics are given, then in file order).
+
+        Chunks are read a group at a time: the chunks whose time ranges overlap (one, in a
+        log written in time order).
+        """
+        names = sorted(self._topic_channels) if topics is None else list(topics)
+        order = {c: i for i, name in enumerate(names) for c in self._channels_of(name)}
+        channels = set(order)
+        entries = sorted((e for e in self._index.entries
+                          if e.overlaps(start_ns, end_ns) and e.may_hold(channels)),
+                         key=lambda e: (e.start_ns, e.offset))
+        group: list[Entry] = []
+        group_end = None
+        for entry in [*entries, None]:
+            if entry is not None and (group_end is None or entry.start_ns <= group_end):
+                group.append(entry)
+                group_end = max(group_end or entry.end_ns, entry.end_ns)
+                continue
+            yield from self._group_messages(group, order, start_ns, end_ns)
+            group, group_end = ([entry], entry.end_ns) if entry is not None else ([], None)
+
+    def _group_messages(self, group: list[Entry], order: dict[int, int],
+                        start_ns: int | None, end_ns: int | None,
+                        ) -> Iterator[tuple[str, int, Any]]:
+        rows: list[tuple[int, int, int, int, bytes]] = []
+        for entry in sorted(group, key=lambda e: e.offset):
+            for channel_id, log_time, payload in self._load(entry, set(order)):
+                if (start_ns is None or log_time >= start_ns) and (end_ns is None
+                                                                    or log_time <= end_ns):
+                    rows.append((log_time, order[channel_id], len(rows), channel_id, payload))
+        heapq.heapify(rows)
+        channels = self._index.channels
+        while rows:
+            log_time, _, _, channel_id, payload = heapq.heappop(rows)
+            channel = channels[channel_id]
+            yield channel.topic, log_time, self._types.decoder(channel).decode(payload)
 
     def decode(self, topic: str, payload: bytes) -> Any:
-        """Decode one payload of ``topic`` with its schema's type."""
-        typename = self._topic(topic).typename
-        if not typename:
+        """Decode one payload of ``topic`` by its schema (the file's own definition)."""
+        if not self._typename(topic):
             raise SchemaError(f"topic {topic!r} has no schema")
-        return t.deserialize(payload, typename)
+        return self._decoder(topic).decode(payload)
 
     def columns(self, topic: str, field: str | None = None):
         """The topic as columns: see :func:`teleoplog.log.columnar.read_columns`."""

@@ -9,16 +9,18 @@ from teleoplog.log.reader import LogReader
 from teleoplog.timebase import NS_PER_S
 
 
-def summarize(path: Path) -> dict[str, Any]:
-    """A JSON-ready summary of one log."""
+def summarize(path: Path, check: bool = False) -> dict[str, Any]:
+    """A JSON-ready summary of one log, from its summary and indexes (no chunk is read
+    unless the file has no summary); ``check`` reads and checks every chunk."""
     reader = LogReader(path)
+    checked = reader.check() if check else None
     time_range = reader.time_range_ns()
     duration = (time_range[1] - time_range[0]) / NS_PER_S if time_range else 0.0
     topics: dict[str, dict[str, Any]] = {}
     for name, info in reader.topics().items():
-        times, _ = reader.raw(name)
-        span = (times[-1] - times[0]) / NS_PER_S if len(times) > 1 else 0.0
-        rate = (len(times) - 1) / span if span > 0 else None
+        first_last = reader.time_range_ns(name) if info.count > 1 else None
+        span = (first_last[1] - first_last[0]) / NS_PER_S if first_last else 0.0
+        rate = (info.count - 1) / span if span > 0 else None
         topics[name] = {"type": info.type, "count": info.count,
                         "rate_hz": round(rate, 3) if rate else None}
     metadata = {name: {k: reader.metadata_value(name, k) for k in values}
@@ -34,6 +36,7 @@ def summarize(path: Path) -> dict[str, Any]:
         "damaged": reader.damaged,
         "damaged_chunks": reader.damaged_chunks,
         "recovery_note": reader.recovery_note,
+        "checked": checked,
     }
 
 
@@ -44,6 +47,8 @@ def format_summary(summary: dict[str, Any]) -> str:
         state = ", DAMAGED: read in part"
     elif not summary["complete"]:
         state = ", NOT FINISHED: recovered"
+    elif summary.get("checked"):
+        state = ", every chunk checked"
     lines = [f"{summary['path']}  ({summary['duration_s']:.2f} s{state})"]
     topics = summary["topics"]
     name_width = max([28, *(len(name) for name in topics)])  # columns fit the longest
