@@ -13,8 +13,9 @@ arrays.
 
 Any other type (one teleoplog does not know, decoded by the file's own schema) is read
 by its numeric leaves, named by their dotted paths (``value``, ``pose.position.x``,
-``data[3]``), message by message: strings, bytes and the header are left out, and the
-header stamp, when there is one, gives the row's stamp (else the log time does).
+``data[3]``), message by message: strings, bytes and the header are left out, arrays
+are read when named (their length may vary from message to message), and the header
+stamp, when there is one, gives the row's stamp (else the log time does).
 """
 
 from __future__ import annotations
@@ -152,9 +153,9 @@ def read_columns(reader: LogReader, topic: str, field: str | None = None) -> Col
     a PoseStamped.
 
     Any other type (one teleoplog does not know, decoded by the file's own schema) reads
-    by :func:`read_generic_columns`: ``field`` is a dotted
-    path to a number, an array of numbers or a message of them (None: every numeric
-    field). Reads go chunk by chunk: memory is the arrays returned plus one chunk.
+    by :func:`read_generic_columns`: ``field`` is a dotted path to a number, an array of
+    numbers or a message of them (None: every number outside arrays). Reads go chunk by
+    chunk: memory is the arrays returned plus one chunk.
     """
     typename = reader.topic_type(topic)
     scalar_fields = _SCALAR_FIELDS.get(typename, {})
@@ -364,16 +365,23 @@ def numeric_fields(typename: str) -> tuple[str, ...]:
 def _children(value: Any) -> list[tuple[str, Any]] | None:
     """The named parts of a message (dataclass or dict), or None for anything else."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return [(f.name, getattr(value, f.name)) for f in dataclasses.fields(value)]
+        return [(f.name, getattr(value, f.name)) for f in dataclasses.fields(value)
+                if not f.name.startswith("__")]  # rosbags' __msgtype__
     if isinstance(value, dict):
         return [(str(k), v) for k, v in value.items()]
     return None
 
 
-def _flatten(value: Any, path: str, names: list[str], values: list[float]) -> None:
+def _flatten(value: Any, path: str, names: list[str], values: list[float],
+             arrays: bool = True) -> None:
     if isinstance(value, bool | numbers.Real | np.bool_):
         names.append(path)
         values.append(float(value))
+        return
+    if not arrays:
+        parts = _children(value)
+        for name, item in parts or ():
+            _flatten(item, f"{path}.{name}" if path else name, names, values, arrays)
         return
     if isinstance(value, np.ndarray) and value.dtype.kind in "biuf":
         flat = value.reshape(-1)
@@ -414,17 +422,18 @@ def leaves(msg: Any, field: str | None) -> tuple[list[str], list[float]]:
     """The numeric leaves of ``msg`` (under ``field``), names and values."""
     names: list[str] = []
     values: list[float] = []
-    if field is None:
+    if field is None:  # every number outside arrays (an array's length may vary)
         for name, item in _children(msg) or ():
             if name != "header":
-                _flatten(item, name, names, values)
+                _flatten(item, name, names, values, arrays=False)
     else:
         _flatten(_get_any(msg, field), field, names, values)
     return names, values
 
 
 def read_generic_columns(reader: LogReader, topic: str, field: str | None) -> Columns:
-    """``topic`` as columns of the numbers under ``field`` (None: all), message by message."""
+    """``topic`` as columns of the numbers under ``field`` (None: every number outside
+    arrays, whose lengths may vary), message by message."""
     typename = reader.topic_type(topic) or "untyped"
     names: tuple[str, ...] | None = None
     rows: list[list[float]] = []
@@ -441,7 +450,8 @@ def read_generic_columns(reader: LogReader, topic: str, field: str | None) -> Co
                 raise SchemaError(f"topic {topic!r} ({typename}) has no field {field!r} "
                                   f"({error.args[0]!r} missing; fields: {known})") from None
             if names is None:
-                if not row_names:
+                if not row_names and (field is None or not isinstance(
+                        _get_any(msg, field), np.ndarray | list | tuple)):
                     raise SchemaError(f"topic {topic!r} ({typename}) has no numeric field "
                                       f"{'to read' if field is None else repr(field)}")
                 names = tuple(row_names)

@@ -63,10 +63,20 @@ class TopicInfo:
     count: int
 
 
-class LogReader:
-    """Read a teleoplog (or any ROS 2 / ROS 1 / JSON) MCAP log."""
+CHECK_AT_OPEN_BYTES = 64 << 20
+"""A finished log up to this size has every chunk checked when it is opened (a few tens
+of milliseconds); a bigger one is opened from its summary, its chunks checked as read."""
 
-    def __init__(self, path: str | Path) -> None:
+
+class LogReader:
+    """Read a teleoplog (or any ROS 2 / ROS 1 / JSON) MCAP log.
+
+    ``check`` decides whether every chunk is read and checked when the file is opened:
+    True always, False never (chunks are still checked when read), None (the default)
+    for files up to :data:`CHECK_AT_OPEN_BYTES`.
+    """
+
+    def __init__(self, path: str | Path, check: bool | None = None) -> None:
         self.path = Path(path)
         self._file = McapFile(self.path)
         index = self._index = self._file.index()
@@ -87,6 +97,8 @@ class LogReader:
         self._lost = 0
         if not index.from_summary:
             self._check_scan()
+        elif check or (check is None and self._file.size <= CHECK_AT_OPEN_BYTES):
+            self._check_all(stacklevel=4)
 
     # -- damage ----------------------------------------------------------------------
     def _check_scan(self) -> None:
@@ -112,7 +124,7 @@ class LogReader:
         """True when chunks failed their check or records the summary counts are missing."""
         return bool(self.damaged_chunks or self.missing_records)
 
-    def _note_recovery(self, stacklevel: int = 3) -> None:
+    def _note_recovery(self, stacklevel: int = 4) -> None:
         count = sum(self._counts.values())
         self.recovered = True
         parts = []
@@ -144,8 +156,9 @@ class LogReader:
             return self._file.read_entry(entry, channels)
         except DamagedChunk:
             pass
-        lost = {c: self._span(entry, c) for c in (entry.spans or entry.message_index)}
         entry.damaged = True
+        lost = dict(entry.spans) if entry.spans is not None else {
+            c: self._file.message_index_span(entry, c) for c in entry.message_index}
         self.damaged_chunks += 1
         self.damaged_bytes += entry.length - 9
         for channel_id, span in lost.items():
@@ -158,12 +171,16 @@ class LogReader:
     def check(self) -> bool:
         """Read and check every chunk (bounded memory: one at a time); True if all are
         whole. Damage found is warned about once, as when the file was opened."""
+        self._check_all(stacklevel=4)
+        return not self.damaged
+
+    def _check_all(self, stacklevel: int) -> None:
         before = self.damaged_chunks
         for entry in self._index.entries:
-            self._load(entry, set(), warn=False)
+            if not entry.damaged and entry.spans is None:  # spans known: checked already
+                self._read_spans(entry, warn=False)
         if self.damaged_chunks > before:
-            self._note_recovery()
-        return not self.damaged
+            self._note_recovery(stacklevel=stacklevel + 1)
 
     def close(self) -> None:
         """Close the file (also done when the reader is dropped)."""
@@ -245,15 +262,19 @@ class LogReader:
             span = self._file.message_index_span(entry, channel_id)
             if span is not None or entry.damaged:
                 return span
-            spans: dict[int, Span] = {}
-            for c, log_time, _ in self._load(entry, None):
-                s = spans.setdefault(c, Span(0, log_time, log_time))
-                s.count += 1
-                s.first, s.last = min(s.first, log_time), max(s.last, log_time)
-            if not entry.damaged:
-                entry.spans = spans
-            return spans.get(channel_id)
+            return self._read_spans(entry).get(channel_id)
         return entry.spans.get(channel_id)
+
+    def _read_spans(self, entry: Entry, warn: bool = True) -> dict[int, Span]:
+        """Read (and so check) an entry, and keep the spans of its channels."""
+        spans: dict[int, Span] = {}
+        for channel_id, log_time, _ in self._load(entry, None, warn=warn):
+            span = spans.setdefault(channel_id, Span(0, log_time, log_time))
+            span.count += 1
+            span.first, span.last = min(span.first, log_time), max(span.last, log_time)
+        if not entry.damaged:
+            entry.spans = spans
+        return spans
 
     # -- messages ------------------------------------------------------------------
     def _channels_of(self, topic: str) -> list[int]:

@@ -14,9 +14,15 @@ from teleoplog.log.summary import format_summary, summarize
 @click.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object per file.")
-def info(paths: tuple[Path, ...], as_json: bool) -> None:
-    """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders)."""
-    summaries = [summarize(p) for p in find_logs(paths)]
+@click.option("--check", is_flag=True,
+              help="Read and check every chunk (CRC-32), not only the file's summary.")
+def info(paths: tuple[Path, ...], as_json: bool, check: bool) -> None:
+    """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders).
+
+    A finished log is described from its summary and indexes, without reading its
+    chunks; --check reads them all and reports any that is damaged.
+    """
+    summaries = [summarize(p, check=check) for p in find_logs(paths)]
     if as_json:
         click.echo(strict_json.dumps(summaries, indent=2))
         return
