@@ -39,7 +39,7 @@ from mcap.records import (
     Statistics,
 )
 
-from teleoplog.errors import LogFormatError
+from teleoplog.errors import LogFormatError, TeleoplogError
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 MAX_CHUNK_BYTES = 512 << 20
@@ -123,24 +123,26 @@ class Index:
     """Messages on channels no Channel record defines (a scan only)."""
 
 
-def open_regular_file(path: Path) -> io.FileIO:
-    """``path`` opened for reading; LogFormatError unless it is a regular file.
+def open_regular_file(path: Path, what: str = "an MCAP file",
+                      error: type[TeleoplogError] = LogFormatError) -> io.FileIO:
+    """``path`` opened for reading; ``error`` unless it is a regular file (``what`` names
+    what was expected in the message).
 
     Opened non-blocking, so that a FIFO with no writer is refused at once, not waited on.
     """
     try:
         handle = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
-        raise LogFormatError(f"no such file: {path}") from None
-    except OSError as error:
-        raise LogFormatError(f"cannot open {path}: {error.strerror or error}") from None
+        raise error(f"no such file: {path}") from None
+    except OSError as failure:
+        raise error(f"cannot open {path}: {failure.strerror or failure}") from None
     mode = os.fstat(handle).st_mode
     if not stat.S_ISREG(mode):
         os.close(handle)
         kind = ("a folder" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode)
                 else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
                 else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
-        raise LogFormatError(f"{path} is {kind}, not an MCAP file")
+        raise error(f"{path} is {kind}, not {what}")
     return io.FileIO(handle, "rb", closefd=True)
 
 

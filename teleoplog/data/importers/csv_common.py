@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from teleoplog.errors import ImportFormatError
+from teleoplog.log.mcap_file import open_regular_file
 
 FLOAT_FORMAT = "%.17g"
 """Seventeen significant digits: the text gives back the same float64."""
@@ -64,12 +65,8 @@ def read_numeric_csv(path: Path, columns: int | Collection[int]) -> np.ndarray:
     """
     allowed = {columns} if isinstance(columns, int) else set(columns)
     path = Path(path)
-    if path.is_dir():
-        raise ImportFormatError(f"{path} is a folder, not a CSV file")
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise ImportFormatError(f"no such file: {path}") from None
+    with open_regular_file(path, "a CSV file", ImportFormatError) as stream:  # FIFO: refused
+        text = stream.read().decode("utf-8", errors="replace")
     if not text.strip():
         raise ImportFormatError(f"{path} is empty")
     table = _fast_table(text)

@@ -25,6 +25,7 @@ from teleoplog.errors import ImportFormatError, TeleoplogError
 from teleoplog.log import LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
+from teleoplog.log.mcap_file import open_regular_file
 from teleoplog.log.topics import ROBOT_JOINT_STATES, TF, TF_STATIC
 from teleoplog.provenance import provenance
 
@@ -47,6 +48,8 @@ def bag_inputs(bag: Path) -> list[Path]:
 def _open(bag: Path) -> AnyReader:
     if not bag.exists():
         raise ImportFormatError(f"no such bag: {bag}")
+    if not bag.is_dir():  # a FIFO or a device is refused before rosbags waits on it
+        open_regular_file(bag, "a ROS bag", ImportFormatError).close()
     try:
         reader = AnyReader([bag], default_typestore=t.typestore())
         reader.open()
