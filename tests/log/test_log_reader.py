@@ -11,7 +11,7 @@ import pytest
 from mcap.reader import make_reader
 
 from teleoplog.errors import LogFormatError, TopicNotFoundError
-from teleoplog.log import LogReader, LogWriter, TruncatedLogWarning
+from teleoplog.log import DamagedLogWarning, LogReader, LogWriter, TruncatedLogWarning
 from teleoplog.log.writer import partial_path
 from teleoplog.timebase import TICK_NS
 
@@ -193,3 +193,86 @@ def test_file_cut_inside_its_header_is_refused(tmp_path: Path, chunked_log) -> N
     cut_path.write_bytes(path.read_bytes()[:20])
     with pytest.raises(LogFormatError, match="before the end of its MCAP header"):
         LogReader(cut_path)
+
+
+# -- streaming: only the chunks asked for are read -------------------------------------------
+def _topic_after_topic(path: Path, count: int = 200) -> Path:
+    """/a in full, then /b in full, in small chunks: most chunks hold one topic, and the
+    chunks of /a and /b overlap in time."""
+    with LogWriter(path, chunk_size=1024) as writer:
+        for i in range(count):
+            writer.write_reference("/a", i * TICK_NS, NAMES, np.array([i, -i], dtype=float))
+        for i in range(count):
+            writer.write_joint_state("/b", i * TICK_NS, ["j"], np.array([float(i)]))
+    return path
+
+
+def _damage_chunk(path: Path, pick) -> Path:
+    """Flip one byte inside the compressed records of the first chunk ``pick`` accepts."""
+    with open(path, "rb") as stream:
+        summary = make_reader(stream).get_summary()
+    channels = {c.topic: c.id for c in summary.channels.values()}
+    chunk = next(c for c in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+                 if pick(c, channels))
+    data = bytearray(path.read_bytes())
+    data[chunk.chunk_start_offset + chunk.chunk_length - 10] ^= 0x5A
+    damaged = path.with_name("damaged_" + path.name)
+    damaged.write_bytes(bytes(data))
+    return damaged
+
+
+def test_a_topic_read_reads_only_the_chunks_that_hold_it(tmp_path: Path) -> None:
+    path = _damage_chunk(_topic_after_topic(tmp_path / "log.mcap"),
+                         lambda c, ch: set(c.message_index_offsets) == {ch["/b"]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        reader = LogReader(path, check=False)  # opened from the summary: no chunk read
+        assert reader.topics()["/b"].count == 200
+        np.testing.assert_array_equal(reader.columns("/a").values[:, 0], np.arange(200))
+        assert reader.time_range_ns("/b") == (0, 199 * TICK_NS)  # from the message indexes
+    with pytest.warns(DamagedLogWarning, match="1 damaged chunk"):
+        values = reader.columns("/b").values[:, 0]
+    assert 0 < len(values) < 200 and reader.damaged
+    assert reader.topics()["/b"].count == len(values)
+    with pytest.warns(DamagedLogWarning, match="1 damaged chunk"):
+        LogReader(path)  # a small file is checked whole when opened, as before
+
+
+def test_a_time_range_reads_only_its_chunks(tmp_path: Path) -> None:
+    path = _damage_chunk(_topic_after_topic(tmp_path / "log.mcap"),
+                         lambda c, ch: c.message_start_time >= 150 * TICK_NS)
+    reader = LogReader(path, check=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rows = list(reader.messages(["/b", "/a"], start_ns=10 * TICK_NS, end_ns=20 * TICK_NS))
+        assert [time for _, time, _ in rows] == sorted(time for _, time, _ in rows)
+        assert [topic for topic, _, _ in rows[:2]] == ["/b", "/a"]  # as asked at equal times
+        assert len(rows) == 22
+        assert [b for b in reader.batches("/a", end_ns=5 * TICK_NS)][0][0].tolist() == [
+            i * TICK_NS for i in range(6)]
+    with pytest.warns(DamagedLogWarning, match="recovered 389 messages"):
+        assert not reader.check()
+    assert reader.damaged_chunks == 1
+
+
+def test_messages_of_overlapping_chunks_come_in_log_time_order(tmp_path: Path) -> None:
+    reader = LogReader(_topic_after_topic(tmp_path / "log.mcap", count=120))
+    rows = list(reader.messages(["/a", "/b"]))
+    assert [time for _, time, _ in rows] == sorted(time for _, time, _ in rows)
+    assert [topic for topic, _, _ in rows[:4]] == ["/a", "/b", "/a", "/b"]
+    assert len(rows) == 240
+
+
+def test_info_check_reads_every_chunk(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from teleoplog_cli.main import cli
+
+    good = _topic_after_topic(tmp_path / "log.mcap", count=50)
+    result = CliRunner().invoke(cli, ["info", "--check", str(good)])
+    assert result.exit_code == 0 and "every chunk checked" in result.stdout
+    damaged = _damage_chunk(good, lambda c, ch: True)
+    with pytest.warns(DamagedLogWarning):
+        result = CliRunner().invoke(cli, ["info", "--check", "--json", str(damaged)])
+    summary = json.loads(result.stdout)[0]
+    assert summary["damaged"] and summary["checked"] is False
