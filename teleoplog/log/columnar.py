@@ -299,7 +299,7 @@ def _read_array_topic(reader: LogReader, topic: str, typename: str,
         out.log_times[rows_out] = log_times
         done = np.zeros(n, dtype=bool)
         lengths = np.fromiter((len(p) for p in payloads), dtype=np.int64, count=n)
-        for length in np.unique(lengths) if fast else ():
+        for length in sorted(set(lengths.tolist())) if fast else ():
             rows = np.flatnonzero(lengths == length)
             if int(length) not in layouts:
                 layouts[int(length)] = _template(reader, topic, typename, spec,
