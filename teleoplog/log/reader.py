@@ -259,6 +259,8 @@ class LogReader:
     def _span(self, entry: Entry, channel_id: int) -> Span | None:
         """Messages of one channel in an entry: from a scan, the message index, or a read."""
         if entry.spans is None:
+            if entry.message_index and channel_id not in entry.message_index:
+                return None  # the chunk's index lists its channels: not this one
             span = self._file.message_index_span(entry, channel_id)
             if span is not None or entry.damaged:
                 return span
