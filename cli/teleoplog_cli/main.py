@@ -29,6 +29,7 @@ from teleoplog_cli.lazy import LazyGroup
 COMMAND_MODULES: dict[str, str] = {
     # command name: its module in teleoplog_cli/commands/ (which lists it in COMMANDS)
     "batch": "batch",
+    "cat": "cat",
     "demo": "replay",
     "diff": "diff",
     "eval": "eval",

@@ -10,12 +10,18 @@ import click
 @click.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object per file.")
-def info(paths: tuple[Path, ...], as_json: bool) -> None:
-    """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders)."""
+@click.option("--check", is_flag=True,
+              help="Read and check every chunk (CRC-32), not only the file's summary.")
+def info(paths: tuple[Path, ...], as_json: bool, check: bool) -> None:
+    """Topics, types, counts, rates, duration and metadata of MCAP logs (files or folders).
+
+    A finished log is described from its summary and indexes, without reading its
+    chunks; --check reads them all and reports any that is damaged.
+    """
     from teleoplog.data.files import find_logs
     from teleoplog.log.summary import format_summary, summarize
 
-    summaries = [summarize(p) for p in find_logs(paths)]
+    summaries = [summarize(p, check=check) for p in find_logs(paths)]
     if as_json:
         from teleoplog import strict_json
 
