@@ -22,3 +22,8 @@ def ns_to_seconds(ns: int | np.ndarray) -> float | np.ndarray:
     if isinstance(ns, np.ndarray):
         return ns.astype(np.float64) / NS_PER_S
     return ns / NS_PER_S
+
+SYNTHETIC_EPOCH_NS = 1_735_689_600 * NS_PER_S
+"""2025-01-01T00:00:00Z: where the clock of a synthetic log (``record synth``, replays of
+logs that start at 0, ...) is put in the file, so that no viewer shows 1970. Inside
+teleoplog every clock stays relative to it (docs/log-format.md, "Time")."""

@@ -15,6 +15,7 @@ from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
 from teleoplog.errors import ConfigError, LogFormatError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import types as t
+from teleoplog.log.time_base import SYNTHETIC_TIME_BASE, TimeBase, for_output_of
 from teleoplog.log.topics import OPERATOR_REFERENCE, OPERATOR_SEGMENTS
 from teleoplog.provenance import PROVENANCE, provenance
 
@@ -22,15 +23,18 @@ DEMONSTRATION = "demonstration"
 """Metadata record naming a log's dataset, task, split and repetition."""
 
 
-def demonstration_writer(path: Path, info: Mapping[str, Any],
-                         made_by: Mapping[str, Any]) -> LogWriter:
+def demonstration_writer(path: Path, info: Mapping[str, Any], made_by: Mapping[str, Any],
+                         time_base: TimeBase = SYNTHETIC_TIME_BASE) -> LogWriter:
     """A LogWriter for one demonstration: its ``demonstration`` and ``provenance`` records.
 
     ``info`` names the demonstration (dataset, task, split, repetition, rate_hz and
     whatever its source adds); ``made_by`` is a :func:`teleoplog.provenance.provenance`
-    record. Use as a context manager: the log appears at ``path`` only when complete.
+    record; ``time_base`` what its stamps are relative to (the synthetic epoch, or
+    ``RECORDED_TIME_BASE`` for absolute stamps). Use as a context manager: the log appears
+    at ``path`` only when complete.
     """
-    return LogWriter(path, metadata={DEMONSTRATION: info, PROVENANCE: made_by})
+    return LogWriter(path, metadata={DEMONSTRATION: info, PROVENANCE: made_by},
+                     time_base=time_base)
 
 
 def write_reference_demonstration(
@@ -44,7 +48,8 @@ def write_reference_demonstration(
     """Write a demonstration as the ``/operator/reference`` stream on named channels."""
     if len(stamps_ns) != len(values):
         raise ValueError(f"{len(stamps_ns)} stamps for {len(values)} rows of values")
-    with demonstration_writer(path, info, made_by) as writer:
+    first = int(stamps_ns[0]) if len(stamps_ns) else None
+    with demonstration_writer(path, info, made_by, for_output_of(None, first)) as writer:
         for stamp, row in zip(np.asarray(stamps_ns).tolist(), values, strict=True):
             writer.write_reference(OPERATOR_REFERENCE, stamp, channels, row)
     return path

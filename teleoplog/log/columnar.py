@@ -237,7 +237,7 @@ def _read_array_topic(reader: LogReader, topic: str, typename: str, spec: _Array
         o = layout.stamp_offset
         sec = np.ascontiguousarray(block[:, o:o + 4]).view("<i4")[:, 0].astype(np.int64)
         nanosec = np.ascontiguousarray(block[:, o + 4:o + 8]).view("<u4")[:, 0].astype(np.int64)
-        stamps[good] = sec * 1_000_000_000 + nanosec
+        stamps[good] = sec * 1_000_000_000 + nanosec - reader.epoch_ns  # the time base's clock
         if width:
             v = layout.values_offset
             values[good] = np.ascontiguousarray(block[:, v:v + 8 * width]).view("<f8")

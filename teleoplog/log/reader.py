@@ -12,6 +12,7 @@ reader never returns bytes it could not check, and never raises anything but
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import struct
@@ -30,6 +31,7 @@ from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Metadata, Schema, Statistics
 
 from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
+from teleoplog.log import time_base as tb
 from teleoplog.log import types as t
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -301,6 +303,18 @@ class LogReader:
         topic.log_times.append(log_time)
         topic.payloads.append(payload)
 
+    # -- time base -----------------------------------------------------------------
+    @functools.cached_property
+    def time_base(self) -> tb.TimeBase | None:
+        """The log's ``time_base`` record (None for logs older than it)."""
+        return tb.from_metadata(self._metadata)
+
+    @functools.cached_property
+    def epoch_ns(self) -> int:
+        """What every time this reader returns is relative to (0 without a time base)."""
+        base = self.time_base
+        return base.epoch_ns if base is not None else 0
+
     # -- summary -------------------------------------------------------------------
     def topics(self) -> dict[str, TopicInfo]:
         """Every topic with messages, by name."""
@@ -336,7 +350,8 @@ class LogReader:
         times = [d.log_times for d in self._topics.values() if d.log_times]
         if not times:
             return None
-        return min(min(ts) for ts in times), max(max(ts) for ts in times)
+        epoch = self.epoch_ns
+        return min(min(ts) for ts in times) - epoch, max(max(ts) for ts in times) - epoch
 
     # -- messages ------------------------------------------------------------------
     def _topic(self, topic: str) -> _TopicData:
@@ -360,9 +375,9 @@ class LogReader:
         return typename
 
     def raw(self, topic: str) -> tuple[np.ndarray, list[bytes]]:
-        """Log times (int64 ns, sorted) and CDR payloads of one topic."""
+        """Log times (int64 ns relative to the time base, sorted) and CDR payloads of a topic."""
         data = self._topic(topic)
-        times = np.asarray(data.log_times, dtype=np.int64)
+        times = np.asarray(data.log_times, dtype=np.int64) - self.epoch_ns
         if times.size > 1 and np.any(np.diff(times) < 0):
             order = np.argsort(times, kind="stable")
             return times[order], [data.payloads[i] for i in order]
@@ -390,11 +405,12 @@ class LogReader:
             yield name, log_time, self.decode(name, payload)
 
     def decode(self, topic: str, payload: bytes) -> Any:
-        """Decode one payload of ``topic`` with its schema's type."""
+        """Decode one payload of ``topic`` with its schema's type; stamps relative to the
+        time base (:mod:`teleoplog.log.time_base`)."""
         typename = self._topic(topic).typename
         if not typename:
             raise SchemaError(f"topic {topic!r} has no schema")
-        return t.deserialize(payload, typename)
+        return tb.shift_stamps(t.deserialize(payload, typename), -self.epoch_ns)
 
     def columns(self, topic: str, field: str | None = None):
         """The topic as columns: see :func:`teleoplog.log.columnar.read_columns`."""

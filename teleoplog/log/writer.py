@@ -1,5 +1,12 @@
 """MCAP writer: profile ``ros2``, CDR messages, ``ros2msg`` schemas, zstd chunks.
 
+Messages are written in log-time order: the writer keeps up to a chunk of them, sorts
+them by log time and writes them as one run, so the chunks never overlap in time and a
+streaming reader meets every message in order; a message older than what was already
+written is refused (the callers merge their streams by time). Stamps given to the writer
+are relative to the log's time base (:mod:`teleoplog.log.time_base`), which the writer
+adds and records in the ``time_base`` metadata record.
+
 The file is written to ``<name>.partial`` beside the target, flushed to disk (fsync) and
 renamed into place by :meth:`LogWriter.close`, so a crash or a power cut never leaves a
 half file that looks whole; the partial file is still readable (see
@@ -20,6 +27,7 @@ from mcap.writer import CompressionType, Writer
 from teleoplog import __version__, strict_json
 from teleoplog.errors import ConfigError
 from teleoplog.log import messages as m
+from teleoplog.log import time_base as tb
 from teleoplog.log import types as t
 
 LIBRARY = f"teleoplog {__version__}"
@@ -86,6 +94,7 @@ class LogWriter:
         chunk_size: int = DEFAULT_CHUNK_SIZE,
         metadata: Mapping[str, Mapping[str, Any]] | None = None,
         keep_partial: bool = False,
+        time_base: tb.TimeBase = tb.SYNTHETIC_TIME_BASE,
     ) -> None:
         self.path = Path(path)
         self.partial = partial_path(self.path)
@@ -99,9 +108,17 @@ class LogWriter:
         self._writer.start(profile="ros2", library=LIBRARY)
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
-        self._sequence: dict[str, int] = {}
+        self._sequence: dict[int, int] = {}
         self._closed = False
         self.message_count = 0
+        self.time_base = time_base
+        self._chunk_size = chunk_size
+        self._pending: list[tuple[int, int, int, int, bytes]] = []
+        """(log time, arrival, channel, publish time, data) not yet handed to the MCAP writer."""
+        self._pending_bytes = 0
+        self._written_until: int | None = None
+        """The latest log time handed to the MCAP writer: nothing older may follow."""
+        self.add_metadata(tb.TIME_BASE, time_base.record())
         for name, values in (metadata or {}).items():
             self.add_metadata(name, values)
 
@@ -120,28 +137,53 @@ class LogWriter:
             topic=topic, message_encoding="cdr", schema_id=schema_id
         )
         self._channels[topic] = channel_id
-        self._sequence[topic] = 0
+        self._sequence[channel_id] = 0
         return channel_id
 
     def write(self, topic: str, typename: str, message: Any, log_time_ns: int,
               publish_time_ns: int | None = None) -> None:
-        """Serialize a rosbags message and append it to ``topic``."""
+        """Serialize a rosbags message and append it to ``topic``.
+
+        Its stamps and ``log_time_ns`` are relative to the time base, which is added.
+        """
+        message = tb.shift_stamps(message, self.time_base.epoch_ns)
         self.write_serialized(topic, typename, t.serialize(message, typename), log_time_ns,
                               publish_time_ns)
 
     def write_serialized(self, topic: str, typename: str, data: bytes, log_time_ns: int,
                          publish_time_ns: int | None = None) -> None:
-        """Append CDR bytes of ``typename`` (from rosbags, or a PacketTemplate) to ``topic``."""
+        """Append CDR bytes of ``typename`` (from rosbags, or a PacketTemplate) to ``topic``.
+
+        The bytes are written as they are (their stamps on the file's absolute clock);
+        ``log_time_ns`` and ``publish_time_ns`` are relative to the time base.
+        """
         channel_id = self._channel(topic, typename)
-        self._writer.add_message(
-            channel_id=channel_id,
-            log_time=int(log_time_ns),
-            publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
-            data=data,
-            sequence=self._sequence[topic],
-        )
-        self._sequence[topic] += 1
+        epoch = self.time_base.epoch_ns
+        log_time = int(log_time_ns) + epoch
+        if self._written_until is not None and log_time < self._written_until:
+            raise ValueError(
+                f"{topic}: a message at log time {log_time} comes after one at "
+                f"{self._written_until} was written; write the streams merged by time")
+        publish = log_time if publish_time_ns is None else int(publish_time_ns) + epoch
+        self._pending.append((log_time, self.message_count, channel_id, publish, data))
+        self._pending_bytes += len(data)
         self.message_count += 1
+        if self._pending_bytes >= self._chunk_size:
+            self._write_pending()
+
+    def _write_pending(self) -> None:
+        """Hand the pending messages to the MCAP writer in log-time order (stable)."""
+        if not self._pending:
+            return
+        self._pending.sort(key=lambda row: (row[0], row[1]))
+        for log_time, _, channel_id, publish, data in self._pending:
+            self._writer.add_message(channel_id=channel_id, log_time=log_time,
+                                     publish_time=publish, data=data,
+                                     sequence=self._sequence[channel_id])
+            self._sequence[channel_id] += 1
+        self._written_until = self._pending[-1][0]
+        self._pending.clear()
+        self._pending_bytes = 0
 
     def write_reference(self, topic: str, stamp_ns: int, names: Sequence[str],
                         values: np.ndarray, log_time_ns: int | None = None) -> None:
@@ -174,6 +216,7 @@ class LogWriter:
 
     def flush(self) -> None:
         """Close the chunk in progress and flush it to disk (bounds what a crash loses)."""
+        self._write_pending()
         self._writer.flush()
         os.fsync(self._stream.fileno())
 
@@ -181,6 +224,7 @@ class LogWriter:
     def close(self) -> Path:
         """Finish the file (summary, footer) and rename it into place."""
         if not self._closed:
+            self._write_pending()
             self._writer.finish()
             self._stream.flush()
             os.fsync(self._stream.fileno())  # the bytes are on disk before the name says so
@@ -202,6 +246,7 @@ class LogWriter:
         self._closed = True
         try:
             if self.keep_partial:
+                self._write_pending()
                 self._writer.flush()
         finally:
             self._stream.close()

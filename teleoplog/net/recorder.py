@@ -40,6 +40,7 @@ from teleoplog.atomic import check_output_file
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogWriter
 from teleoplog.log.packet_template import PacketTemplate
+from teleoplog.log.time_base import RECORDED_TIME_BASE
 from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog.log.types import PACKET
 from teleoplog.log.writer import DEFAULT_CHUNK_SIZE, partial_path
@@ -230,7 +231,7 @@ class UdpRecorder:
         metadata = {PROVENANCE: provenance("record udp", settings)}
         try:
             with LogWriter(self.out, chunk_size=self.chunk_size, metadata=metadata,
-                           keep_partial=True) as writer:
+                           keep_partial=True, time_base=RECORDED_TIME_BASE) as writer:
                 if on_start is not None:
                     on_start()
                 self._loop(writer, duration_s)

@@ -1,7 +1,14 @@
-"""Write a replay's result as an annotated MCAP log (topics: docs/log-format.md)."""
+"""Write a replay's result as an annotated MCAP log (topics: docs/log-format.md).
+
+Every stream is a generator of ``(log time, topic, type, message)`` in its own time
+order; the streams are merged by log time (ties in the order listed here), so the file's
+chunks follow each other in time.
+"""
 
 from __future__ import annotations
 
+import heapq
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +16,7 @@ import numpy as np
 
 from teleoplog.log import LogWriter
 from teleoplog.log import messages as m
+from teleoplog.log import time_base as tb
 from teleoplog.log import topics as tp
 from teleoplog.log import types as t
 from teleoplog.replay.loop import ReplayResult
@@ -16,66 +24,108 @@ from teleoplog.timebase import NS_PER_S
 
 REPLAY_SUMMARY = "replay"
 
+Record = tuple[int, str, str, Any]
+"""(log time ns, topic, message type, message)."""
+
 
 def _seconds_or_nan(ns: int) -> float:
     return ns / NS_PER_S if ns >= 0 else float("nan")
 
 
+def replay_time_base(result: ReplayResult) -> tb.TimeBase:
+    """The output keeps the operator log's time base (the synthetic epoch for older logs)."""
+    stamps = result.ideal.stamps_ns
+    return tb.for_output_of(result.ideal.time_base, int(stamps[0]) if len(stamps) else None)
+
+
 def write_replay(result: ReplayResult, path: Path, provenance: dict[str, Any],
                  summary: dict[str, Any]) -> Path:
-    """Write every stream of ``result`` into ``path`` (via a .partial file)."""
-    channels = result.channels
-    ticks = result.ticks
+    """Write every stream of ``result`` into ``path`` (via a .partial file), in time order."""
     meta = {"provenance": provenance, REPLAY_SUMMARY: summary}
-    with LogWriter(path, metadata=meta) as writer:
-        ideal = result.ideal
-        for stamp, row in zip(ideal.stamps_ns.tolist(), ideal.values, strict=True):
-            writer.write_reference(tp.OPERATOR_REFERENCE, stamp, channels, row)
-        d = result.deliveries
-        for k in range(len(d)):
-            index = int(d.index[k])
-            writer.write_packet(tp.RECEIVED_PACKETS, index, int(d.send_ns[k]),
-                                int(result.received_ns[k]), channels, ideal.values[index])
-        state_cls = t.message_class(t.PREDICTOR_STATE)
-        status_cls = t.message_class(t.ROBOT_STATUS)
-        task_names = sorted({name for dist in ticks.task_distances for name in dist})
-        for i, now in enumerate(ticks.tick_ns.tolist()):
-            distances = ticks.task_distances[i]
-            writer.write(tp.PREDICTOR_STATE, t.PREDICTOR_STATE, state_cls(
-                header=m.header(now), mode=ticks.modes[i], task=ticks.tasks[i],
-                task_names=task_names,
-                task_distances=np.array([distances.get(n, np.nan) for n in task_names]),
-                alpha=float(ticks.alpha[i]), tau_f=_seconds_or_nan(int(ticks.tau_f_ns[i])),
-                tau_b=float(ticks.tau_b_ns[i]) / NS_PER_S, names=list(channels),
-                beta=ticks.beta[i]), now)
-            if np.isfinite(ticks.delayed[i]).all():
-                writer.write_reference(tp.PREDICTOR_DELAYED, now, channels, ticks.delayed[i])
-            if np.isfinite(ticks.predicted[i]).all():
-                writer.write_reference(tp.PREDICTOR_PREDICTED, now, channels, ticks.predicted[i])
-            writer.write_reference(tp.CONTROLLER_REFERENCE, now, channels, ticks.reference[i])
-            writer.write_reference(tp.ROBOT_ACHIEVED, now, channels, ticks.achieved[i])
-            if ticks.joint_positions is not None:
-                writer.write_joint_state(tp.ROBOT_JOINT_STATES, now, ticks.joint_names,
-                                         ticks.joint_positions[i])
-                writer.write(tp.ROBOT_STATUS, t.ROBOT_STATUS, status_cls(
-                    header=m.header(now), fallen=bool(ticks.fallen[i]),
-                    left_contact_force=float(ticks.contact_forces[i, 0]),
-                    right_contact_force=float(ticks.contact_forces[i, 1]),
-                    relaxed_constraints=list(ticks.relaxed[i])), now)
-            if ticks.frames:
-                transforms = [m.transform_stamped(now, "world", name, xyz[i], quat[i])
-                              for name, (xyz, quat) in ticks.frames.items()]
-                writer.write(tp.TF, t.TF_MESSAGE, m.tf_message(transforms), now)
-        if result.undelayed is not None:
-            for stamp, row in zip(result.undelayed_ns.tolist(), result.undelayed, strict=True):
-                writer.write_reference(tp.ROBOT_UNDELAYED, stamp, channels, row)
-        for stamp, row in zip(result.feedback_ns.tolist(), result.feedback, strict=True):
-            writer.write_reference(tp.OPERATOR_FEEDBACK, stamp, channels, row)
-        _write_camera_frames(writer, result)
+    with LogWriter(path, metadata=meta, time_base=replay_time_base(result)) as writer:
+        for log_time, topic, typename, message in merged_records(result):
+            writer.write(topic, typename, message, log_time)
     return path
 
 
-def _write_camera_frames(writer: LogWriter, result: ReplayResult) -> None:
+def merged_records(result: ReplayResult) -> Iterator[Record]:
+    """Every message of a replay output, in log-time order."""
+    streams = [_operator_reference(result), _received_packets(result), _tick_records(result),
+               _undelayed(result), _feedback(result), *_camera_frames(result)]
+    return heapq.merge(*streams, key=lambda record: record[0])
+
+
+def _vector(topic: str, stamp: int, channels: tuple[str, ...], row: np.ndarray) -> Record:
+    return stamp, topic, t.REFERENCE_VECTOR, m.reference_vector(stamp, channels, row)
+
+
+def _operator_reference(result: ReplayResult) -> Iterator[Record]:
+    ideal = result.ideal
+    for stamp, row in zip(ideal.stamps_ns.tolist(), ideal.values, strict=True):
+        yield _vector(tp.OPERATOR_REFERENCE, stamp, result.channels, row)
+
+
+def _received_packets(result: ReplayResult) -> Iterator[Record]:
+    """Packets at their receive time; the receiver's clock only moves forward (S8)."""
+    d = result.deliveries
+    rows = sorted(range(len(d)), key=lambda k: int(result.received_ns[k]))
+    for k in rows:
+        index, receive = int(d.index[k]), int(result.received_ns[k])
+        yield receive, tp.RECEIVED_PACKETS, t.PACKET, m.packet(
+            index, int(d.send_ns[k]), receive, result.channels, result.ideal.values[index])
+
+
+def _tick_records(result: ReplayResult) -> Iterator[Record]:
+    """What each tick produced, tick after tick."""
+    channels, ticks = result.channels, result.ticks
+    state_cls = t.message_class(t.PREDICTOR_STATE)
+    status_cls = t.message_class(t.ROBOT_STATUS)
+    task_names = sorted({name for dist in ticks.task_distances for name in dist})
+    for i, now in enumerate(ticks.tick_ns.tolist()):
+        distances = ticks.task_distances[i]
+        yield now, tp.PREDICTOR_STATE, t.PREDICTOR_STATE, state_cls(
+            header=m.header(now), mode=ticks.modes[i], task=ticks.tasks[i],
+            task_names=task_names,
+            task_distances=np.array([distances.get(n, np.nan) for n in task_names]),
+            alpha=float(ticks.alpha[i]), tau_f=_seconds_or_nan(int(ticks.tau_f_ns[i])),
+            tau_b=float(ticks.tau_b_ns[i]) / NS_PER_S, names=list(channels),
+            beta=ticks.beta[i])
+        if np.isfinite(ticks.delayed[i]).all():
+            yield _vector(tp.PREDICTOR_DELAYED, now, channels, ticks.delayed[i])
+        if np.isfinite(ticks.predicted[i]).all():
+            yield _vector(tp.PREDICTOR_PREDICTED, now, channels, ticks.predicted[i])
+        yield _vector(tp.CONTROLLER_REFERENCE, now, channels, ticks.reference[i])
+        yield _vector(tp.ROBOT_ACHIEVED, now, channels, ticks.achieved[i])
+        if ticks.joint_positions is not None:
+            yield now, tp.ROBOT_JOINT_STATES, t.JOINT_STATE, m.joint_state(
+                now, ticks.joint_names, ticks.joint_positions[i])
+            yield now, tp.ROBOT_STATUS, t.ROBOT_STATUS, status_cls(
+                header=m.header(now), fallen=bool(ticks.fallen[i]),
+                left_contact_force=float(ticks.contact_forces[i, 0]),
+                right_contact_force=float(ticks.contact_forces[i, 1]),
+                relaxed_constraints=list(ticks.relaxed[i]))
+        if ticks.frames:
+            transforms = [m.transform_stamped(now, "world", name, xyz[i], quat[i])
+                          for name, (xyz, quat) in ticks.frames.items()]
+            yield now, tp.TF, t.TF_MESSAGE, m.tf_message(transforms)
+
+
+def _undelayed(result: ReplayResult) -> Iterator[Record]:
+    if result.undelayed is None:
+        return
+    for stamp, row in zip(result.undelayed_ns.tolist(), result.undelayed, strict=True):
+        yield _vector(tp.ROBOT_UNDELAYED, stamp, result.channels, row)
+
+
+def _feedback(result: ReplayResult) -> Iterator[Record]:
+    """The feedback at its display time (the playout is in play order already)."""
+    order = np.argsort(result.feedback_ns, kind="stable")
+    for k in order.tolist():
+        yield _vector(tp.OPERATOR_FEEDBACK, int(result.feedback_ns[k]), result.channels,
+                      result.feedback[k])
+
+
+def _camera_frames(result: ReplayResult) -> list[Iterator[Record]]:
     """Robot-side frames at capture time, and the operator's view of them at play time.
 
     The video goes through the same backward channel and jitter buffer as the feedback
@@ -83,11 +133,19 @@ def _write_camera_frames(writer: LogWriter, result: ReplayResult) -> None:
     """
     played = dict(zip(result.playout.index.tolist(), result.playout.play_ns.tolist(),
                       strict=True))
-    for index, stamp, camera, data, image_format in result.ticks.images:
-        message = m.compressed_image(stamp, data, image_format, camera)
-        writer.write(f"{tp.CAMERA_PREFIX}/{camera}/compressed", t.COMPRESSED_IMAGE, message,
-                     stamp)
-        if index in played:
-            shown = m.compressed_image(played[index], data, image_format, camera)
-            writer.write(f"{tp.OPERATOR_CAMERA_PREFIX}/{camera}/compressed",
-                         t.COMPRESSED_IMAGE, shown, played[index])
+    images = result.ticks.images
+
+    def captured() -> Iterator[Record]:
+        for _, stamp, camera, data, image_format in images:
+            yield stamp, f"{tp.CAMERA_PREFIX}/{camera}/compressed", t.COMPRESSED_IMAGE, \
+                m.compressed_image(stamp, data, image_format, camera)
+
+    def shown() -> Iterator[Record]:
+        rows = sorted(((played[index], camera, data, image_format)
+                       for index, _, camera, data, image_format in images if index in played),
+                      key=lambda row: row[0])
+        for stamp, camera, data, image_format in rows:
+            yield stamp, f"{tp.OPERATOR_CAMERA_PREFIX}/{camera}/compressed", \
+                t.COMPRESSED_IMAGE, m.compressed_image(stamp, data, image_format, camera)
+
+    return [captured(), shown()]

@@ -10,6 +10,7 @@ import numpy as np
 from teleoplog.errors import LogFormatError, ModelError
 from teleoplog.log import LogReader
 from teleoplog.log import types as t
+from teleoplog.log.time_base import TimeBase
 from teleoplog.log.topics import OPERATOR_REFERENCE
 
 MIN_SAMPLES = 2
@@ -23,6 +24,8 @@ class OperatorStream:
     values: np.ndarray
     channels: tuple[str, ...]
     source: str = ""
+    time_base: TimeBase | None = None
+    """What the stamps are relative to in the source log (None: a log older than that)."""
 
     def on_channels(self, channels: tuple[str, ...]) -> OperatorStream:
         """The stream restricted to (and ordered as) ``channels``."""
@@ -33,7 +36,8 @@ class OperatorStream:
             raise ModelError(f"the model's channels are not in the log "
                              f"({', '.join(missing[:4])}{'...' if len(missing) > 4 else ''})")
         index = [self.channels.index(c) for c in channels]
-        return OperatorStream(self.stamps_ns, self.values[:, index], channels, self.source)
+        return OperatorStream(self.stamps_ns, self.values[:, index], channels, self.source,
+                              self.time_base)
 
 
 def validate_stream(stream: OperatorStream, purpose: str = "a replay") -> OperatorStream:
@@ -61,4 +65,4 @@ def read_operator_stream(path: Path, topic: str = OPERATOR_REFERENCE,
     reader.expect_type(topic, t.REFERENCE_VECTOR)
     columns = reader.columns(topic)
     return validate_stream(OperatorStream(columns.stamps_ns, columns.values, columns.names,
-                                          str(path)), purpose)
+                                          str(path), reader.time_base), purpose)

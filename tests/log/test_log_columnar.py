@@ -46,6 +46,7 @@ def _per_message_rosbags(path: Path, topic: str, field: str):
                           if s.name == typename)
         store.register(_types_from_schema(schema.data.decode(), typename, get_types_from_msg))
     times, payloads = reader.raw(topic)
+    times = times + reader.epoch_ns  # the file's own clock, as the other decoder's
     msgs = [store.deserialize_cdr(p, typename) for p in payloads]
     stamps = np.array([x.header.stamp.sec * NS_PER_S + x.header.stamp.nanosec for x in msgs])
     return stamps, np.array([list(getattr(x, field)) for x in msgs], dtype=np.float64), times
@@ -65,11 +66,13 @@ def _types_from_schema(text: str, typename: str, get_types_from_msg) -> dict:
 
 
 def _assert_same_as_decoders(path: Path, topic: str, field: str) -> None:
-    columns = LogReader(path).columns(topic, field)
+    """Columns are on teleoplog's clock: the file's less the time base's epoch."""
+    reader = LogReader(path)
+    columns = reader.columns(topic, field)
     for decode in (_per_message_mcap_ros2, _per_message_rosbags):
         stamps, values, log_times = decode(path, topic, field)
-        np.testing.assert_array_equal(columns.stamps_ns, stamps)
-        np.testing.assert_array_equal(columns.log_times_ns, log_times)
+        np.testing.assert_array_equal(columns.stamps_ns + reader.epoch_ns, stamps)
+        np.testing.assert_array_equal(columns.log_times_ns + reader.epoch_ns, log_times)
         assert columns.values.shape == values.shape
         np.testing.assert_array_equal(columns.values, values)
 

@@ -48,8 +48,10 @@ def test_rerun_decodes_joint_states_as_scalars(generated_log: Path, tmp_path: Pa
         times = batch.column("ros2_timestamp").cast("int64").to_pylist()
         rows.update(zip(times, scalars, strict=True))
     assert rows, "Rerun found no /robot/joint_states/position scalars"
-    expected = LogReader(generated_log).columns(ROBOT_JOINT_STATES)
-    assert sorted(rows) == expected.stamps_ns.tolist()
+    ours = LogReader(generated_log)
+    expected = ours.columns(ROBOT_JOINT_STATES)
+    assert ours.epoch_ns > 0  # Rerun sees the file's absolute clock, not 1970
+    assert sorted(rows) == (expected.stamps_ns + ours.epoch_ns).tolist()
     np.testing.assert_array_equal(np.array([rows[s] for s in sorted(rows)]), expected.values)
 
 
@@ -66,10 +68,11 @@ def test_rosbags_any_reader_reads_a_bare_log(generated_log: Path) -> None:
             field = "position" if connection.topic == ROBOT_JOINT_STATES else "values"
             values.setdefault(connection.topic, []).append(np.array(getattr(msg, field)))
             names[connection.topic] = list(msg.name if field == "position" else msg.names)
-            assert log_time % TICK_NS == 0
+            assert (log_time - ours.epoch_ns) % TICK_NS == 0
     assert names[OPERATOR_REFERENCE] == list(REFERENCE_CHANNELS)
     assert names[ROBOT_JOINT_STATES] == JOINTS
     for topic in (OPERATOR_REFERENCE, ROBOT_JOINT_STATES):
         columns = ours.columns(topic)
-        np.testing.assert_array_equal(np.array(stamps[topic]), columns.stamps_ns)
+        np.testing.assert_array_equal(np.array(stamps[topic]),
+                                      columns.stamps_ns + ours.epoch_ns)
         np.testing.assert_array_equal(np.stack(values[topic]), columns.values)

@@ -14,6 +14,7 @@ from mcap_ros2.decoder import DecoderFactory
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
+from teleoplog.log.time_base import RECORDED_TIME_BASE
 from teleoplog.timebase import NS_PER_S
 
 STAMP = 1_234 * NS_PER_S + 567_000_001
@@ -94,7 +95,7 @@ def _stamp_of(msg) -> int:
 @pytest.fixture(scope="module")
 def every_builder_log(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("builders") / "all.mcap"
-    with LogWriter(path) as writer:
+    with LogWriter(path, time_base=RECORDED_TIME_BASE) as writer:  # stamps as given
         for i, (topic, typename, message, _) in enumerate(CASES):
             writer.write(topic, typename, message, STAMP + i)
     return path

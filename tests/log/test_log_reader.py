@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 from teleoplog.errors import LogFormatError, TopicNotFoundError
 from teleoplog.log import LogReader, LogWriter, TruncatedLogWarning
 from teleoplog.log.writer import partial_path
-from teleoplog.timebase import TICK_NS
+from teleoplog.timebase import SYNTHETIC_EPOCH_NS, TICK_NS
 
 NAMES = ["com_x", "com_y"]
 
@@ -72,7 +72,7 @@ def test_metadata_and_attachments_round_trip(tmp_path: Path) -> None:
         w.add_attachment("blob.bin", "application/octet-stream", bytes(range(256)))
     reader = LogReader(path)
     meta = reader.metadata()
-    assert set(meta) == {"provenance", "extra"}
+    assert set(meta) == {"provenance", "extra", "time_base"}
     assert meta["provenance"]["tool"] == "teleoplog"
     assert json.loads(meta["provenance"]["config"]) == {"a": None, "b": [1, 2]}
     assert reader.metadata_value("provenance", "seed") == 3
@@ -152,7 +152,8 @@ def chunked_log(tmp_path_factory) -> tuple[Path, list]:
 
 def _whole_chunk_messages(indexes: list, size: int) -> int:
     """Messages in the chunks that end at or before ``size`` bytes (one per 10 ms tick)."""
-    ends = [c.message_end_time for c in indexes if c.chunk_start_offset + c.chunk_length <= size]
+    ends = [c.message_end_time - SYNTHETIC_EPOCH_NS  # the file's clock is on the epoch
+            for c in indexes if c.chunk_start_offset + c.chunk_length <= size]
     return max(ends) // TICK_NS + 1 if ends else 0
 
 

@@ -25,7 +25,8 @@ def test_joint_states_are_decoded_as_named_scalars(replay_ik, reader_ik):
     joints = reader_ik.columns(tp.ROBOT_JOINT_STATES)
     reader = rr.chunk.McapReader(replay_ik, include_topic_regex=[tp.ROBOT_JOINT_STATES])
     times, positions = _rows(reader, f"{tp.ROBOT_JOINT_STATES}/position", "Scalars:scalars")
-    np.testing.assert_array_equal(times, joints.log_times_ns)
+    assert reader_ik.epoch_ns > 0  # Rerun sees the file's absolute clock, not 1970
+    np.testing.assert_array_equal(times, joints.log_times_ns + reader_ik.epoch_ns)
     np.testing.assert_array_equal(np.array(positions), joints.values)
     _, names = _rows(reader, f"{tp.ROBOT_JOINT_STATES}/position", "SeriesLines:names")
     assert tuple(names[0]) == joints.names

@@ -25,6 +25,7 @@ from teleoplog.errors import ImportFormatError, TeleoplogError
 from teleoplog.log import LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import types as t
+from teleoplog.log.time_base import RECORDED_TIME_BASE
 from teleoplog.log.topics import ROBOT_JOINT_STATES, TF, TF_STATIC
 from teleoplog.provenance import provenance
 
@@ -186,7 +187,7 @@ def import_rosbag(
                       "task": label, "split": split}
             made_by = provenance("import rosbag", config, inputs=bag_inputs(bag))
             path = log_path(Path(out_dir), split, label, repetition)
-            with demonstration_writer(path, info, made_by) as writer:
+            with demonstration_writer(path, info, made_by, RECORDED_TIME_BASE) as writer:
                 counts = _copy_messages(reader, plan, order, writer)
                 if order is not None and order.names is not None:
                     writer.add_metadata("joints", {"names": list(order.names)})
