@@ -107,6 +107,7 @@ def track_log(
     from teleoplog.log import messages as m
     from teleoplog.log import topics as tp
     from teleoplog.log import types as t
+    from teleoplog.log.time_base import for_output_of
     from teleoplog.provenance import PROVENANCE, provenance
 
     config = config if config is not None else IKConfig()
@@ -128,7 +129,9 @@ def track_log(
     if demonstration:
         metadata["demonstration"] = demonstration
     status_cls = t.message_class(t.ROBOT_STATUS)
-    with LogWriter(Path(out), metadata=metadata) as writer:
+    first = int(columns.stamps_ns[0]) if len(columns.stamps_ns) else None
+    with LogWriter(Path(out), metadata=metadata,
+                   time_base=for_output_of(reader.time_base, first)) as writer:
         for stamp, row, result in zip(columns.stamps_ns.tolist(), columns.values,
                                       tracking.results, strict=True):
             writer.write_reference(topic, stamp, columns.names, row)

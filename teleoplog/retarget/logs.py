@@ -59,6 +59,7 @@ def retarget_log(
 ) -> tuple[Path, ReferenceTrajectory]:
     """Retarget a human log (App. I-C, S2) into a reference log at ``out``."""
     from teleoplog.log import LogReader, LogWriter
+    from teleoplog.log.time_base import for_output_of
     from teleoplog.log.topics import OPERATOR_REFERENCE
     from teleoplog.provenance import PROVENANCE, provenance
 
@@ -66,11 +67,14 @@ def retarget_log(
     human_log = Path(human_log)
     human = read_human_log(human_log, topic)
     reference = retarget(human, RobotModel(model_name), config)
-    info: dict[str, Any] = dict(LogReader(human_log).metadata().get("demonstration", {}))
+    source = LogReader(human_log)
+    info: dict[str, Any] = dict(source.metadata().get("demonstration", {}))
     info |= {"retargeted": "true", "model": model_name}
     made_by = provenance("retarget", {"model": model_name, "retarget": config.to_dict()},
                          inputs=[human_log])
-    with LogWriter(Path(out), metadata={"demonstration": info, PROVENANCE: made_by}) as writer:
+    first = int(reference.stamps_ns[0]) if len(reference.stamps_ns) else None
+    with LogWriter(Path(out), metadata={"demonstration": info, PROVENANCE: made_by},
+                   time_base=for_output_of(source.time_base, first)) as writer:
         for stamp, row in zip(reference.stamps_ns.tolist(), reference.values, strict=True):
             writer.write_reference(OPERATOR_REFERENCE, stamp, reference.channels, row)
     return Path(out), reference

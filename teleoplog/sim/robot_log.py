@@ -39,6 +39,7 @@ from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import topics as tp
 from teleoplog.log import types as t
+from teleoplog.log.time_base import for_output_of
 from teleoplog.provenance import provenance
 from teleoplog.sim.config import SimConfig
 from teleoplog.sim.joints import CONTROLLED_JOINTS
@@ -101,7 +102,12 @@ def write_robot_stream(writer: LogWriter, result: SimulationResult) -> None:
     status_cls = t.message_class(t.ROBOT_STATUS)
     names = result.joint_names
     error = result.tracking_error
+    frames = sorted(result.frames, key=lambda frame: frame.time_ns)  # merged in by time
+    next_frame = 0
     for i, now in enumerate(result.time_ns.tolist()):
+        while next_frame < len(frames) and frames[next_frame].time_ns <= now:
+            _write_frame(writer, frames[next_frame])
+            next_frame += 1
         writer.write(tp.ROBOT_JOINT_STATES, t.JOINT_STATE, m.joint_state(
             now, names, result.q[i], result.qdot[i], result.effort[i]), now)
         writer.write_joint_state(JOINT_COMMANDS, now, names, result.command[i])
@@ -122,9 +128,13 @@ def write_robot_stream(writer: LogWriter, result: SimulationResult) -> None:
                           for name, pose in zip(result.frame_names, result.frame_poses[i],
                                                 strict=True)]
             writer.write(tp.TF, t.TF_MESSAGE, m.tf_message(transforms), now)
-    for frame in result.frames:
-        writer.write(camera_topic(frame.camera), t.COMPRESSED_IMAGE, m.compressed_image(
-            frame.time_ns, frame.data, frame.image_format, frame.camera), frame.time_ns)
+    for frame in frames[next_frame:]:
+        _write_frame(writer, frame)
+
+
+def _write_frame(writer: LogWriter, frame: Any) -> None:
+    writer.write(camera_topic(frame.camera), t.COMPRESSED_IMAGE, m.compressed_image(
+        frame.time_ns, frame.data, frame.image_format, frame.camera), frame.time_ns)
 
 
 def config_record(config: SimConfig) -> dict[str, Any]:
@@ -158,6 +168,9 @@ def simulate_log(
     record = provenance("simulate", {"topic": topic, "start_from_first_command":
                                      start_from_first_command, **config_record(config)},
                         inputs=[joint_log])
-    with LogWriter(out, metadata={"provenance": record, SIMULATION_SUMMARY: summary}) as writer:
+    time_base = for_output_of(LogReader(joint_log).time_base,
+                              int(stamps[0]) if len(stamps) else None)
+    with LogWriter(out, metadata={"provenance": record, SIMULATION_SUMMARY: summary},
+                   time_base=time_base) as writer:
         write_robot_stream(writer, result)
     return Path(out), summary
