@@ -1,6 +1,6 @@
 """Tracking a reference stream with the whole-body IK (S1), from arrays or from a log.
 
-``teleoplog track`` runs this: every sample of a ReferenceVector topic is one IK tick (dt
+``teleoplog track`` runs this: every sample of a named-vector topic is one IK tick (dt
 from the stamps); the output log holds the reference, the robot's joint states, the
 achieved reference channels, the IK status (relaxed constraints) and the robot's frames.
 """
@@ -98,7 +98,7 @@ def track_log(
     topic: str | None = None,
     settle_ticks: int = SETTLE_TICKS,
 ) -> tuple[Path, dict[str, Any]]:
-    """Track a log's ReferenceVector topic; write what the robot did to ``out``.
+    """Track a log's named-vector topic; write what the robot did to ``out``.
 
     Returns the output path and the tracking summary (also stored in the output's
     ``tracking`` metadata record, next to ``provenance``).
@@ -116,7 +116,7 @@ def track_log(
     topic = topic or tp.OPERATOR_REFERENCE
     if not reader.has_topic(topic):
         raise LogFormatError(f"{reference_log}: no topic {topic}")
-    reader.expect_type(topic, t.REFERENCE_VECTOR)
+    reader.expect_type(topic, *t.NAMED_VECTOR_TYPES)
     columns = reader.columns(topic)
     robot = RobotModel(model_name)
     tracking = track_reference(columns.stamps_ns, columns.values, columns.names, robot, config,

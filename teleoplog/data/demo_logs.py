@@ -94,7 +94,7 @@ def load_demonstration(path: Path, topic: str = OPERATOR_REFERENCE,
     if topic not in reader.topics() and OPERATOR_SEGMENTS in reader.topics():
         raise LogFormatError(f"{path} is a human motion log (topic {OPERATOR_SEGMENTS}), "
                              f"not robot references ({topic}): run `teleoplog retarget` first")
-    reader.expect_type(topic, t.REFERENCE_VECTOR)
+    reader.expect_type(topic, *t.NAMED_VECTOR_TYPES)
     columns = reader.columns(topic)
     info = reader.metadata().get(DEMONSTRATION, {})
     label = task or info.get("task")

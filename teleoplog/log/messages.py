@@ -36,16 +36,28 @@ def joint_state(
     position: np.ndarray,
     velocity: np.ndarray | None = None,
     effort: np.ndarray | None = None,
+    frame_id: str = "",
 ) -> Any:
     """sensor_msgs/JointState."""
     return t.message_class(t.JOINT_STATE)(
-        header=header(stamp_ns), name=list(names), position=_f64(position),
+        header=header(stamp_ns, frame_id), name=list(names), position=_f64(position),
         velocity=_f64(velocity), effort=_f64(effort),
     )
 
 
+WORLD_FRAME = "world"
+"""The frame of every position teleoplog writes (docs/log-format.md, "Units")."""
+
+
+def named_vector(stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Any:
+    """A named vector of channels as a sensor_msgs/JointState: the channel names in
+    ``name``, the values in ``position`` (m or rad), ``frame_id`` the world frame its
+    Cartesian channels are in. Every viewer plots it by channel name."""
+    return joint_state(stamp_ns, names, values, frame_id=WORLD_FRAME)
+
+
 def reference_vector(stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Any:
-    """teleoplog_msgs/ReferenceVector."""
+    """teleoplog_msgs/ReferenceVector (the named vector of earlier versions; still read)."""
     return t.message_class(t.REFERENCE_VECTOR)(
         header=header(stamp_ns), names=list(names), values=_f64(values)
     )

@@ -1,7 +1,11 @@
-"""Topic names of teleoplog logs (see docs/log-format.md for types, stamps and units)."""
+"""Topic names of teleoplog logs (see docs/log-format.md for types, stamps and units).
+
+A "named vector" is a sensor_msgs/JointState: the channel names in ``name``, the values in
+``position``, ``frame_id`` world (a teleoplog_msgs/ReferenceVector in earlier logs).
+"""
 
 OPERATOR_REFERENCE = "/operator/reference"
-"""ReferenceVector. The ideal (non-delayed) retargeted operator stream; stamp = operator
+"""Named vector. The ideal (non-delayed) retargeted operator stream; stamp = operator
 clock at which the sample was produced (its send time)."""
 
 OPERATOR_SEGMENTS = "/operator/segments"
@@ -17,19 +21,19 @@ PREDICTOR_STATE = "/predictor/state"
 """PredictorState. Mode, task and distances, alpha, beta, tau_f, tau_b at each tick."""
 
 PREDICTOR_DELAYED = "/predictor/delayed"
-"""ReferenceVector. The latest received observation y(t - tau_f) at each tick."""
+"""Named vector. The latest received observation y(t - tau_f) at each tick."""
 
 PREDICTOR_PREDICTED = "/predictor/predicted"
-"""ReferenceVector. The raw prediction y_hat(t + tau_b) before blending (S26)."""
+"""Named vector. The raw prediction y_hat(t + tau_b) before blending (S26)."""
 
 CONTROLLER_REFERENCE = "/controller/reference"
-"""ReferenceVector. The blended reference sent to the controller (S27/S29)."""
+"""Named vector. The blended reference sent to the controller (S27/S29)."""
 
 ROBOT_ACHIEVED = "/robot/achieved"
-"""ReferenceVector. The reference channels as the robot achieved them (IK forward kinematics)."""
+"""Named vector. The reference channels as the robot achieved them (IK forward kinematics)."""
 
 ROBOT_UNDELAYED = "/robot/undelayed"
-"""ReferenceVector. The reference channels as the robot would achieve them with no delay:
+"""Named vector. The reference channels as the robot would achieve them with no delay:
 the robot side driven by OPERATOR_REFERENCE directly (Table S2's non-delayed trajectory),
 at the replay's ticks from the first operator sample to the last. Written with the IK."""
 
@@ -37,7 +41,7 @@ ROBOT_STATUS = "/robot/status"
 """RobotStatus. Fallen flag, foot contact forces, relaxed IK constraints."""
 
 OPERATOR_FEEDBACK = "/operator/feedback"
-"""ReferenceVector. What the operator sees of the robot: ROBOT_ACHIEVED after the backward
+"""Named vector. What the operator sees of the robot: ROBOT_ACHIEVED after the backward
 channel and the jitter buffer; stamp = operator clock at display time."""
 
 TF = "/tf"
@@ -53,3 +57,10 @@ OPERATOR_CAMERA_PREFIX = "/operator/camera"
 """CompressedImage topics ``/operator/camera/<name>/compressed``: the robot's video as the
 operator sees it, after the backward delay and the jitter buffer (S7); stamp = display
 time."""
+
+MARKERS_TF = "/markers/tf"
+"""TFMessage. The hands' and the CoM's positions of three streams as frames of their own,
+parented to ``world`` (no rotation): ``ideal/<point>`` (OPERATOR_REFERENCE, operator time),
+``predicted/<point>`` (PREDICTOR_PREDICTED, tick time) and ``seen/<point>``
+(OPERATOR_FEEDBACK, display time), with points ``r_hand``, ``l_hand`` and ``com`` (the
+CoM's ground projection, z = 0). Viewers draw them beside the robot."""

@@ -25,6 +25,12 @@ TF_MESSAGE = "tf2_msgs/msg/TFMessage"
 POINT_STAMPED = "geometry_msgs/msg/PointStamped"
 POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
 COMPRESSED_IMAGE = "sensor_msgs/msg/CompressedImage"
+STRING = "std_msgs/msg/String"
+
+NAMED_VECTOR_TYPES = (JOINT_STATE, REFERENCE_VECTOR)
+"""Types of a named vector of channels: a JointState (names in ``name``, values in
+``position``: what teleoplog writes) or a ReferenceVector (logs of earlier versions)."""
+SEPARATOR = "=" * 80
 
 
 def schemas_dir() -> Path:
@@ -51,13 +57,27 @@ def typestore() -> Typestore:
     return store
 
 
+def _msg_file(typename: str) -> Path | None:
+    package, _, name = typename.partition("/msg/")
+    path = schemas_dir() / package / "msg" / f"{name}.msg"
+    return path if path.is_file() else None
+
+
 @functools.cache
 def message_definition(typename: str) -> bytes:
-    """The ``ros2msg`` schema text of a type, with its dependencies, for the MCAP schema."""
+    """The ``ros2msg`` schema text of a type, with its dependencies, for the MCAP schema.
+
+    A type of schemas/ is embedded as its ``.msg`` file, comments included (units,
+    allowed values), followed by its dependencies as rosbags writes them.
+    """
     try:
         text, _ = typestore().generate_msgdef(typename, ros_version=2)
     except Exception as error:  # rosbags raises its own types for unknown names
         raise SchemaError(f"unknown message type {typename!r}") from error
+    own = _msg_file(typename)
+    if own is not None:
+        _, separator, dependencies = text.partition(SEPARATOR + "\n")
+        text = own.read_text().rstrip("\n") + "\n" + separator + dependencies
     return text.encode()
 
 

@@ -187,10 +187,11 @@ class LogWriter:
 
     def write_reference(self, topic: str, stamp_ns: int, names: Sequence[str],
                         values: np.ndarray, log_time_ns: int | None = None) -> None:
-        """A teleoplog_msgs/ReferenceVector; log time defaults to the stamp."""
-        message = m.reference_vector(stamp_ns, names, values)
+        """A named vector of channels (a sensor_msgs/JointState, see
+        :func:`teleoplog.log.messages.named_vector`); log time defaults to the stamp."""
+        message = m.named_vector(stamp_ns, names, values)
         log_time = stamp_ns if log_time_ns is None else log_time_ns
-        self.write(topic, t.REFERENCE_VECTOR, message, log_time)
+        self.write(topic, t.JOINT_STATE, message, log_time)
 
     def write_joint_state(self, topic: str, stamp_ns: int, names: Sequence[str],
                           position: np.ndarray, velocity: np.ndarray | None = None,

@@ -51,12 +51,47 @@ def write_replay(result: ReplayResult, path: Path, provenance: dict[str, Any],
 def merged_records(result: ReplayResult) -> Iterator[Record]:
     """Every message of a replay output, in log-time order."""
     streams = [_operator_reference(result), _received_packets(result), _tick_records(result),
-               _undelayed(result), _feedback(result), *_camera_frames(result)]
+               _undelayed(result), _feedback(result), *_camera_frames(result),
+               *_markers(result)]
     return heapq.merge(*streams, key=lambda record: record[0])
 
 
+MARKER_POINTS = {"r_hand": ("r_hand_x", "r_hand_y", "r_hand_z"),
+                 "l_hand": ("l_hand_x", "l_hand_y", "l_hand_z"),
+                 "com": ("com_x", "com_y", None)}
+"""Frames of tp.MARKERS_TF and their channels (None: 0, the CoM's ground projection)."""
+
+
+def _marker_stream(name: str, stamps: np.ndarray, values: np.ndarray,
+                   channels: tuple[str, ...]) -> Iterator[Record]:
+    """``name/<point>`` frames in ``world`` for each row (the points whose channels exist)."""
+    columns = {point: [channels.index(c) if c is not None else None for c in axes]
+               for point, axes in MARKER_POINTS.items()
+               if all(c is None or c in channels for c in axes)}
+    if not columns:
+        return
+    identity = (0.0, 0.0, 0.0, 1.0)
+    order = np.argsort(stamps, kind="stable")
+    for k in order.tolist():
+        stamp, row = int(stamps[k]), values[k]
+        if not np.isfinite(row).all():
+            continue
+        transforms = [m.transform_stamped(
+            stamp, m.WORLD_FRAME, f"{name}/{point}",
+            [float(row[i]) if i is not None else 0.0 for i in index], identity)
+            for point, index in columns.items()]
+        yield stamp, tp.MARKERS_TF, t.TF_MESSAGE, m.tf_message(transforms)
+
+
+def _markers(result: ReplayResult) -> list[Iterator[Record]]:
+    channels = result.channels
+    return [_marker_stream("ideal", result.ideal.stamps_ns, result.ideal.values, channels),
+            _marker_stream("predicted", result.ticks.tick_ns, result.ticks.predicted, channels),
+            _marker_stream("seen", result.feedback_ns, result.feedback, channels)]
+
+
 def _vector(topic: str, stamp: int, channels: tuple[str, ...], row: np.ndarray) -> Record:
-    return stamp, topic, t.REFERENCE_VECTOR, m.reference_vector(stamp, channels, row)
+    return stamp, topic, t.JOINT_STATE, m.named_vector(stamp, channels, row)
 
 
 def _operator_reference(result: ReplayResult) -> Iterator[Record]:

@@ -60,9 +60,9 @@ def validate_stream(stream: OperatorStream, purpose: str = "a replay") -> Operat
 
 def read_operator_stream(path: Path, topic: str = OPERATOR_REFERENCE,
                          purpose: str = "a replay") -> OperatorStream:
-    """The operator reference stream of a log (a ReferenceVector topic), validated."""
+    """The operator reference stream of a log (a named vector), validated."""
     reader = LogReader(path)
-    reader.expect_type(topic, t.REFERENCE_VECTOR)
+    reader.expect_type(topic, *t.NAMED_VECTOR_TYPES)
     columns = reader.columns(topic)
     return validate_stream(OperatorStream(columns.stamps_ns, columns.values, columns.names,
                                           str(path), reader.time_base), purpose)

@@ -17,6 +17,7 @@ from teleoplog.data.demo_logs import DEMONSTRATION, load_demonstrations
 from teleoplog.data.importers.xsens import XSENS_SEGMENTS, import_xsens
 from teleoplog.home import HOME_JOINTS
 from teleoplog.log import LogReader, LogWriter
+from teleoplog.log import messages as m
 from teleoplog.log import types as t
 from teleoplog.log.topics import OPERATOR_REFERENCE, OPERATOR_SEGMENTS, ROBOT_JOINT_STATES
 from teleoplog.promp.segmentation import SegmentationConfig
@@ -128,8 +129,9 @@ def make_bad_logs(folder: Path) -> dict[str, Path]:
     log("empty", stamps[:0], values[:0])
     log("missing_topic", topic="/operator/somewhere_else")
     with LogWriter(folder / "wrong_schema.mcap", metadata=meta) as writer:
-        for stamp in stamps[:100].tolist():
-            writer.write_joint_state(OPERATOR_REFERENCE, stamp, ["j0"], np.zeros(1))
+        for stamp in stamps[:100].tolist():  # a point is no named vector
+            writer.write(OPERATOR_REFERENCE, t.POINT_STAMPED, m.point_stamped(stamp, (0, 0, 0)),
+                         stamp)
     logs["wrong_schema"] = folder / "wrong_schema.mcap"
     nan, inf = values.copy(), values.copy()
     nan[200, 3] = np.nan
@@ -269,7 +271,9 @@ def make_joint_logs(folder: Path) -> dict[str, Path]:
     backwards[15] = backwards[10]
     log("backwards", backwards)
     wrong = folder / "joints_wrong_schema.mcap"
-    write_reference_log(wrong, stamps, np.zeros((len(stamps), 2)), names=("a", "b"),
-                        topic=ROBOT_JOINT_STATES)
+    with LogWriter(wrong) as writer:  # the named vector of earlier logs is no JointState
+        for stamp in stamps.tolist():
+            writer.write(ROBOT_JOINT_STATES, t.REFERENCE_VECTOR,
+                         m.reference_vector(stamp, ("a", "b"), np.zeros(2)), stamp)
     logs["wrong_schema"] = wrong
     return logs

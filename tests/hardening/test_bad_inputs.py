@@ -33,6 +33,9 @@ from tests.hardening.inputs import (
     write_segment_csv,
 )
 
+NOT_A_VECTOR = "expected sensor_msgs/msg/JointState or teleoplog_msgs"
+"""What a topic that holds no named vector is told."""
+
 PLACEHOLDER = re.compile(r"\{(log|model|human|joints|file):([a-z_]+)\}")
 
 
@@ -111,7 +114,7 @@ CASES: list[tuple[str, list[str], str]] = [
     ("replay-cut-in-header", ["replay", "{log:header_cut}", *REPLAY], "nothing to recover"),
     ("replay-empty-log", ["replay", "{log:empty}", *REPLAY], "has no topic"),
     ("replay-missing-topic", ["replay", "{log:missing_topic}", *REPLAY], "has no topic"),
-    ("replay-wrong-schema", ["replay", "{log:wrong_schema}", *REPLAY], "expected teleoplog_msgs"),
+    ("replay-wrong-schema", ["replay", "{log:wrong_schema}", *REPLAY], NOT_A_VECTOR),
     ("replay-nan", ["replay", "{log:nan}", *REPLAY], "non-finite value (nan)"),
     ("replay-inf", ["replay", "{log:inf}", *REPLAY], "non-finite value (-inf)"),
     ("replay-stamps-backwards", ["replay", "{log:backwards}", *REPLAY], "backwards or repeat"),
@@ -211,7 +214,7 @@ CASES: list[tuple[str, list[str], str]] = [
                                            "OUT"], word)
       for kind, word in (("not_mcap", "not an MCAP file"), ("header_cut", "nothing to recover"),
                          ("empty", "has no topic"), ("missing_topic", "has no topic"),
-                         ("wrong_schema", "expected teleoplog_msgs"), ("nan", "NaN"),
+                         ("wrong_schema", NOT_A_VECTOR), ("nan", "NaN"),
                          ("inf", "NaN or infinity"), ("backwards", "strictly increasing"),
                          ("repeated", "strictly increasing"), ("one_sample", "2 samples"),
                          ("other_channels", "lacks channels"))],
@@ -231,7 +234,7 @@ CASES: list[tuple[str, list[str], str]] = [
     *[(f"stream-{kind.replace('_', '-')}", ["stream", f"{{log:{kind}}}", *STREAM], word)
       for kind, word in (("not_mcap", "not an MCAP file"), ("empty", "has no topic"),
                          ("missing_topic", "has no topic"),
-                         ("wrong_schema", "expected teleoplog_msgs"),
+                         ("wrong_schema", NOT_A_VECTOR),
                          ("nan", "non-finite"), ("inf", "non-finite"),
                          ("backwards", "backwards or repeat"), ("repeated", "backwards or"),
                          ("one_sample", "at least 2"))],
@@ -289,7 +292,8 @@ CASES: list[tuple[str, list[str], str]] = [
                                 "0"], "Invalid value"),
     ("import-rosbag-text", ["import", "rosbag", "{file:text}", "--out", "OUT"],
      "not a readable ROS bag"),
-    ("import-rosbag-no-joint-or-tf-topic", ["import", "rosbag", "{log:good}", "--out", "OUT"],
+    ("import-rosbag-no-joint-or-tf-topic", ["import", "rosbag", "{log:wrong_schema}", "--out",
+                                            "OUT"],
      "no JointState or TFMessage topic"),
     ("import-rosbag-unknown-joint-topic", ["import", "rosbag", "{human:good}", "--out", "OUT",
                                            "--joint-topic", "/nope"], "no JointState topic"),
@@ -309,7 +313,7 @@ CASES: list[tuple[str, list[str], str]] = [
     *[(f"track-{kind.replace('_', '-')}", ["track", f"{{log:{kind}}}", "--out", "OUT",
                                            "--settle-ticks", "0"], word)
       for kind, word in (("not_mcap", "not an MCAP file"), ("empty", "no topic"),
-                         ("missing_topic", "no topic"), ("wrong_schema", "expected teleoplog"),
+                         ("missing_topic", "no topic"), ("wrong_schema", NOT_A_VECTOR),
                          ("nan", "not finite"), ("backwards", "strictly increasing"),
                          ("other_channels", "lacks channels"))],
     ("track-negative-settle", ["track", "{log:good}", "--out", "OUT", "--settle-ticks", "-1"],
@@ -452,7 +456,7 @@ ENTRY_POINT_CASES = [
     ("diff", ["diff", "{log:header_cut}", "{log:good}"], "nothing to recover"),
     ("golden", ["golden", "check", "{file:manifest_escaping_name}"], "plain file names"),
     ("retarget", ["retarget", "{human:nan}", "--out", "OUT"], "non-finite"),
-    ("track", ["track", "{log:wrong_schema}", "--out", "OUT"], "expected teleoplog"),
+    ("track", ["track", "{log:wrong_schema}", "--out", "OUT"], NOT_A_VECTOR),
     ("simulate", ["simulate", "{joints:backwards}", "--out", "OUT"], "strictly increasing"),
     ("demo", ["demo", "--out", "OUT", "--workers", "0"], "workers"),
 ]

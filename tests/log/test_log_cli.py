@@ -48,7 +48,7 @@ def test_info_text(goals: Path) -> None:
     lines = result.stdout.splitlines()
     count = LogReader(log).topics()[OPERATOR_REFERENCE].count
     assert lines[0].startswith(f"{log}  (") and lines[0].endswith(" s)")
-    assert lines[1].split() == [OPERATOR_REFERENCE, "teleoplog_msgs/msg/ReferenceVector",
+    assert lines[1].split() == [OPERATOR_REFERENCE, "sensor_msgs/msg/JointState",
                                 str(count), "100.0", "Hz"]
     assert lines[2].split() == ["dataset=goals", "task=reach_bottle_table", "split=train",
                                 "repetition=0"]
@@ -64,7 +64,7 @@ def test_info_json(goals: Path) -> None:
     reader = LogReader(log)
     stamps = reader.columns(OPERATOR_REFERENCE).stamps_ns
     assert summary["topics"] == {OPERATOR_REFERENCE: {
-        "type": "teleoplog_msgs/msg/ReferenceVector", "count": len(stamps), "rate_hz": 100.0}}
+        "type": "sensor_msgs/msg/JointState", "count": len(stamps), "rate_hz": 100.0}}
     assert summary["duration_s"] == pytest.approx((stamps[-1] - stamps[0]) / 1e9)
     demo = summary["metadata"]["demonstration"]
     assert (demo["dataset"], demo["split"], demo["repetition"]) == ("goals", "test", 3)
@@ -168,4 +168,4 @@ def test_info_columns_stay_aligned_with_long_topic_names(tmp_path: Path) -> None
     assert result.exit_code == 0, result.output
     rows = [line for line in result.output.splitlines() if line.startswith("  /")]
     assert len(rows) == 2
-    assert len({row.index("teleoplog_msgs") for row in rows}) == 1  # the type column
+    assert len({row.index("sensor_msgs") for row in rows}) == 1  # the type column

@@ -140,7 +140,7 @@ def test_log_time_order_is_what_columns_follow(tmp_path: Path, rng) -> None:
     columns = LogReader(path).columns("/r")
     np.testing.assert_array_equal(columns.log_times_ns, np.arange(50) * TICK_NS)
     np.testing.assert_array_equal(columns.values[:, 0], np.arange(50))
-    _assert_same_as_decoders(path, "/r", "values")
+    _assert_same_as_decoders(path, "/r", "position")
 
 
 @pytest.mark.parametrize("second_names", [["a", "c"], ["a", "b", "c"], ["b", "a"]],

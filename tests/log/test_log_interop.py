@@ -65,9 +65,8 @@ def test_rosbags_any_reader_reads_a_bare_log(generated_log: Path) -> None:
             msg = reader.deserialize(raw, connection.msgtype)
             stamps.setdefault(connection.topic, []).append(
                 msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
-            field = "position" if connection.topic == ROBOT_JOINT_STATES else "values"
-            values.setdefault(connection.topic, []).append(np.array(getattr(msg, field)))
-            names[connection.topic] = list(msg.name if field == "position" else msg.names)
+            values.setdefault(connection.topic, []).append(np.array(msg.position))
+            names[connection.topic] = list(msg.name)  # named vectors are JointStates
             assert (log_time - ours.epoch_ns) % TICK_NS == 0
     assert names[OPERATOR_REFERENCE] == list(REFERENCE_CHANNELS)
     assert names[ROBOT_JOINT_STATES] == JOINTS

@@ -45,7 +45,7 @@ def test_messages_filtered_by_topic_and_inclusive_time_range(tmp_path: Path) -> 
     times = [time for _, time, _ in rows]
     assert times == sorted(times)
     assert min(times) == start and max(times) == end
-    a_values = [msg.values[0] for topic, _, msg in rows if topic == "/a"]
+    a_values = [msg.position[0] for topic, _, msg in rows if topic == "/a"]
     assert a_values == [4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
     b_values = [msg.position[0] for topic, _, msg in rows if topic == "/b"]
     assert b_values == [4.0, 6.0, 8.0]

@@ -12,6 +12,7 @@ from click.testing import CliRunner
 
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import messages as m
+from teleoplog.log import topics as tp
 from teleoplog.log import types as t
 from teleoplog_cli.main import cli
 
@@ -65,17 +66,19 @@ def test_camera_frames_become_encoded_images(tmp_path, replay_noik, read_rrd):
     source = tmp_path / "with_camera.mcap"
     reader = LogReader(replay_noik)
     frames = [_png(8, 6, shade) for shade in (10, 120, 250)]
-    with LogWriter(source) as writer:
-        for topic, log_time, message in reader.messages():
-            writer.write(topic, reader.topic_type(topic), message, log_time)
-        for k, frame in enumerate(frames):
-            stamp = 1_000_000_000 + k * 500_000_000
-            writer.write("/robot/camera/front/compressed", t.COMPRESSED_IMAGE,
-                         m.compressed_image(stamp, frame, "png"), stamp)
-            if k:  # the operator sees the later frames, 0.75 s later (S7)
-                shown = stamp + 750_000_000
-                writer.write("/operator/camera/front/compressed", t.COMPRESSED_IMAGE,
-                             m.compressed_image(shown, frame, "png"), shown)
+    records = [(log_time, topic, reader.topic_type(topic), message)
+               for topic, log_time, message in reader.messages()]
+    for k, frame in enumerate(frames):
+        stamp = 1_000_000_000 + k * 500_000_000
+        records.append((stamp, "/robot/camera/front/compressed", t.COMPRESSED_IMAGE,
+                        m.compressed_image(stamp, frame, "png")))
+        if k:  # the operator sees the later frames, 0.75 s later (S7)
+            shown = stamp + 750_000_000
+            records.append((shown, "/operator/camera/front/compressed", t.COMPRESSED_IMAGE,
+                            m.compressed_image(shown, frame, "png")))
+    with LogWriter(source) as writer:  # a log is written in time order
+        for log_time, topic, typename, message in sorted(records, key=lambda r: r[0]):
+            writer.write(topic, typename, message, log_time)
     result = _run(str(source))
     assert result.exit_code == 0, result.output
     assert "cameras: robot/front, operator/front" in result.output
@@ -127,14 +130,15 @@ def test_an_error_while_writing_leaves_no_partial_file(tmp_path, replay_ik):
     assert _leftovers(tmp_path) == []
 
 
-def test_a_cut_off_replay_output_is_said_to_be_cut_off(tmp_path, replay_noik):
-    """A replay output cut before its last topics were written: the message says it was
-    cut off (not that it is no replay output)."""
+def test_a_cut_off_replay_output_shows_what_was_whole(tmp_path, replay_noik):
+    """A replay output cut a third of the way: every topic is written in time order, so
+    the part before the cut is shown, and the viewer says the file was not finished."""
     data = replay_noik.read_bytes()
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: len(data) // 3])
     result = CliRunner().invoke(cli, ["view", str(cut)])
-    assert result.exit_code == 2, result.output
-    error = [line for line in result.output.splitlines() if "error" in line]
-    assert len(error) == 1 and "was cut off before" in error[0], result.output
-    assert "replay it again" in error[0]
+    assert result.exit_code == 0, result.output
+    assert "was not finished" in result.output and "Traceback" not in result.output
+    whole = LogReader(replay_noik).topics()[tp.PREDICTOR_STATE].count
+    ticks = int(result.output.split(" ticks")[0].rsplit("(", 1)[1])
+    assert 0 < ticks < whole

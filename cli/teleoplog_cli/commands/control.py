@@ -39,7 +39,7 @@ def _track_options(function):
     options = [
         _MODEL,
         click.option("--topic", default=None,
-                     help="ReferenceVector topic to track (default: /operator/reference)."),
+                     help="Named-vector topic to track (default: /operator/reference)."),
         click.option("--settle-ticks", type=click.IntRange(min=0), default=300,
                      show_default=True,
                      help="IK ticks bringing the home posture onto the first reference."),
