@@ -81,3 +81,7 @@ def check_gaps(stamps_ns: np.ndarray, what: str) -> None:
         raise ConfigError(f"{what}: samples {k} and {k + 1} are {gaps[k] / NS_PER_S:.6g} s apart, "
                           f"over the limit of {MAX_GAP_S} s between two samples of one stream "
                           "(two recordings in one log?)")
+SYNTHETIC_EPOCH_NS = 1_735_689_600 * NS_PER_S
+"""2025-01-01T00:00:00Z: where the clock of a synthetic log (``record synth``, replays of
+logs that start at 0, ...) is put in the file, so that no viewer shows 1970. Inside
+teleoplog every clock stays relative to it (docs/log-format.md, "Time")."""

@@ -20,6 +20,7 @@ log with types teleoplog does not know reads as well as its own.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import json
 import warnings
@@ -33,6 +34,7 @@ from mcap.records import Attachment
 
 from teleoplog import strict_json
 from teleoplog.errors import LogFormatError, SchemaError, TopicNotFoundError
+from teleoplog.log import time_base as tb
 from teleoplog.log.file_types import Decoder, FileTypes, SchemaMismatchWarning
 from teleoplog.log.mcap_file import (
     MAX_CHUNK_BYTES,
@@ -193,6 +195,18 @@ class LogReader:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    # -- time base -----------------------------------------------------------------
+    @functools.cached_property
+    def time_base(self) -> tb.TimeBase | None:
+        """The log's ``time_base`` record (None for logs older than it)."""
+        return tb.from_metadata(self._index.metadata)
+
+    @functools.cached_property
+    def epoch_ns(self) -> int:
+        """What every time this reader returns is relative to (0 without a time base)."""
+        base = self.time_base
+        return base.epoch_ns if base is not None else 0
+
     # -- summary -------------------------------------------------------------------
     def topics(self) -> dict[str, TopicInfo]:
         """Every topic with messages, by name."""
@@ -241,7 +255,9 @@ class LogReader:
         entries = [e for e in self._index.entries if not e.damaged and e.may_hold(channels)]
         first = self._extreme(sorted(entries, key=lambda e: e.start_ns), channels, last=False)
         last = self._extreme(sorted(entries, key=lambda e: -e.end_ns), channels, last=True)
-        return None if first is None or last is None else (first, last)
+        if first is None or last is None:
+            return None
+        return first - self.epoch_ns, last - self.epoch_ns
 
     def _extreme(self, entries: list[Entry], channels: set[int], last: bool) -> int | None:
         best: int | None = None
@@ -312,9 +328,12 @@ class LogReader:
 
     def batches(self, topic: str, start_ns: int | None = None, end_ns: int | None = None,
                 ) -> Iterator[tuple[np.ndarray, list[bytes]]]:
-        """Log times and payloads of ``topic``, one chunk at a time in file order, read
-        only from the chunks that hold the topic in the (inclusive) time range."""
+        """Log times (relative to the time base) and payloads of ``topic``, one chunk at a
+        time in file order, read only from the chunks that hold the topic in the
+        (inclusive) time range."""
         channels = set(self._channels_of(topic))
+        start_ns, end_ns = self._file_times(start_ns, end_ns)
+        epoch = self.epoch_ns
         for entry in self._index.entries:
             if not entry.overlaps(start_ns, end_ns) or not entry.may_hold(channels):
                 continue
@@ -322,11 +341,18 @@ class LogReader:
                     if (start_ns is None or log_time >= start_ns)
                     and (end_ns is None or log_time <= end_ns)]
             if rows:
-                yield (np.fromiter((r[0] for r in rows), dtype=np.int64, count=len(rows)),
-                       [r[1] for r in rows])
+                yield (np.fromiter((r[0] for r in rows), dtype=np.int64, count=len(rows))
+                       - epoch, [r[1] for r in rows])
+
+    def _file_times(self, start_ns: int | None, end_ns: int | None,
+                    ) -> tuple[int | None, int | None]:
+        """A time range relative to the time base, as the file's own (absolute) times."""
+        epoch = self.epoch_ns
+        return (None if start_ns is None else start_ns + epoch,
+                None if end_ns is None else end_ns + epoch)
 
     def raw(self, topic: str) -> tuple[np.ndarray, list[bytes]]:
-        """Log times (int64 ns, sorted) and CDR payloads of one topic."""
+        """Log times (int64 ns relative to the time base, sorted) and CDR payloads of a topic."""
         parts = list(self.batches(topic))
         times = (np.concatenate([p[0] for p in parts]) if parts
                  else np.zeros(0, dtype=np.int64))
@@ -351,6 +377,7 @@ class LogReader:
         names = sorted(self._topic_channels) if topics is None else list(topics)
         order = {c: i for i, name in enumerate(names) for c in self._channels_of(name)}
         channels = set(order)
+        start_ns, end_ns = self._file_times(start_ns, end_ns)
         entries = sorted((e for e in self._index.entries
                           if e.overlaps(start_ns, end_ns) and e.may_hold(channels)),
                          key=lambda e: (e.start_ns, e.offset))
@@ -378,13 +405,16 @@ class LogReader:
         while rows:
             log_time, _, _, channel_id, payload = heapq.heappop(rows)
             channel = channels[channel_id]
-            yield channel.topic, log_time, self._types.decoder(channel).decode(payload)
+            message = self._types.decoder(channel).decode(payload)
+            yield channel.topic, log_time - self.epoch_ns, tb.shift_stamps(message,
+                                                                           -self.epoch_ns)
 
     def decode(self, topic: str, payload: bytes) -> Any:
-        """Decode one payload of ``topic`` by its schema (the file's own definition)."""
+        """Decode one payload of ``topic`` by its schema (the file's own definition); stamps
+        relative to the time base (:mod:`teleoplog.log.time_base`)."""
         if not self._typename(topic):
             raise SchemaError(f"topic {topic!r} has no schema")
-        return self._decoder(topic).decode(payload)
+        return tb.shift_stamps(self._decoder(topic).decode(payload), -self.epoch_ns)
 
     def columns(self, topic: str, field: str | None = None):
         """The topic as columns: see :func:`teleoplog.log.columnar.read_columns`."""

@@ -10,6 +10,7 @@ import numpy as np
 from teleoplog.errors import LogFormatError, ModelError
 from teleoplog.log import LogReader
 from teleoplog.log import types as t
+from teleoplog.log.time_base import TimeBase
 from teleoplog.log.topics import OPERATOR_REFERENCE
 from teleoplog.timebase import TICK_NS, check_gaps, check_tick_span
 
@@ -24,6 +25,8 @@ class OperatorStream:
     values: np.ndarray
     channels: tuple[str, ...]
     source: str = ""
+    time_base: TimeBase | None = None
+    """What the stamps are relative to in the source log (None: a log older than that)."""
 
     def on_channels(self, channels: tuple[str, ...]) -> OperatorStream:
         """The stream restricted to (and ordered as) ``channels``."""
@@ -34,7 +37,8 @@ class OperatorStream:
             raise ModelError(f"the model's channels are not in the log "
                              f"({', '.join(missing[:4])}{'...' if len(missing) > 4 else ''})")
         index = [self.channels.index(c) for c in channels]
-        return OperatorStream(self.stamps_ns, self.values[:, index], channels, self.source)
+        return OperatorStream(self.stamps_ns, self.values[:, index], channels, self.source,
+                              self.time_base)
 
 
 def validate_stream(stream: OperatorStream, purpose: str = "a replay") -> OperatorStream:
@@ -59,9 +63,9 @@ def validate_stream(stream: OperatorStream, purpose: str = "a replay") -> Operat
 
 def read_operator_stream(path: Path, topic: str = OPERATOR_REFERENCE,
                          purpose: str = "a replay") -> OperatorStream:
-    """The operator reference stream of a log (a ReferenceVector topic), validated."""
+    """The operator reference stream of a log (a named vector), validated."""
     reader = LogReader(path)
-    reader.expect_type(topic, t.REFERENCE_VECTOR)
+    reader.expect_type(topic, *t.NAMED_VECTOR_TYPES)
     columns = reader.columns(topic)
     return validate_stream(OperatorStream(columns.stamps_ns, columns.values, columns.names,
-                                          str(path)), purpose)
+                                          str(path), reader.time_base), purpose)
