@@ -72,6 +72,8 @@ def check_stamp_ns(stamp_ns: int, what: str) -> int:
 
 def check_gaps(stamps_ns: np.ndarray, what: str) -> None:
     """No two consecutive samples more than :data:`MAX_GAP_S` apart; ConfigError otherwise."""
+    import numpy as np
+
     stamps_ns = np.asarray(stamps_ns, dtype=np.int64)
     if stamps_ns.size < 2:
         return

@@ -218,8 +218,10 @@ def _mcap(path: Path, channels: list[tuple[str, str, str, bytes, str, list[bytes
 
 def test_a_teleoplog_type_of_another_definition_is_read_by_the_files_with_a_warning(
         tmp_path: Path) -> None:
+    own_fields, _, dependencies = t.message_definition(t.REFERENCE_VECTOR).decode().partition(
+        "\n=====")  # the fields (after the .msg comments), then the types they use
     text = ("std_msgs/Header header\nstring[] names\nfloat64[] values\nfloat64 gain\n"
-            + t.message_definition(t.REFERENCE_VECTOR).decode().split("\n", 3)[3])
+            "=====" + dependencies)
     store = get_typestore(Stores.ROS2_HUMBLE)
     store.register(get_types_from_msg(text, t.REFERENCE_VECTOR))
     kind = store.types
@@ -289,7 +291,7 @@ def test_the_fast_path_gives_what_the_files_own_schema_decodes(tmp_path: Path) -
             writer.write_packet("/pk", i, stamp, stamp + 5, names[:2], rng.normal(size=2))
     reader = LogReader(path)
     schemas = reader._index.schemas  # what the file holds, nothing of the project's
-    for topic, field in (("/js", "position"), ("/js", "velocity"), ("/ref", "values"),
+    for topic, field in (("/js", "position"), ("/js", "velocity"), ("/ref", "position"),
                          ("/pk", "values")):
         assert reader.uses_project_type(topic)
         fast = reader.columns(topic, field)
@@ -300,7 +302,8 @@ def test_the_fast_path_gives_what_the_files_own_schema_decodes(tmp_path: Path) -
         msgs = [store.deserialize_cdr(p, schema.name) for p in payloads]
         np.testing.assert_array_equal(fast.values, [getattr(x, field) for x in msgs])
         np.testing.assert_array_equal(fast.stamps_ns, [x.header.stamp.sec * 1_000_000_000
-                                                       + x.header.stamp.nanosec for x in msgs])
+                                                       + x.header.stamp.nanosec
+                                                       - reader.epoch_ns for x in msgs])
         np.testing.assert_array_equal(fast.log_times_ns, times)
         with warnings.catch_warnings():
             warnings.simplefilter("error")

@@ -9,9 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
 
 from teleoplog.errors import LogFormatError, TopicNotFoundError
 from teleoplog.log import DamagedLogWarning, LogReader, LogWriter, TruncatedLogWarning
+from teleoplog.log import messages as m
+from teleoplog.log import types as t
 from teleoplog.log.writer import partial_paths
 from teleoplog.timebase import SYNTHETIC_EPOCH_NS, TICK_NS
 
@@ -199,13 +202,22 @@ def test_file_cut_inside_its_header_is_refused(tmp_path: Path, chunked_log) -> N
 
 # -- streaming: only the chunks asked for are read -------------------------------------------
 def _topic_after_topic(path: Path, count: int = 200) -> Path:
-    """/a in full, then /b in full, in small chunks: most chunks hold one topic, and the
-    chunks of /a and /b overlap in time."""
-    with LogWriter(path, chunk_size=1024) as writer:
-        for i in range(count):
-            writer.write_reference("/a", i * TICK_NS, NAMES, np.array([i, -i], dtype=float))
-        for i in range(count):
-            writer.write_joint_state("/b", i * TICK_NS, ["j"], np.array([float(i)]))
+    """/a in full, then /b in full, in small chunks, as logs written before the time order
+    were (LogWriter now refuses it): most chunks hold one topic, and the chunks of /a and /b
+    overlap in time."""
+    with open(path, "wb") as stream:
+        writer = Writer(stream, chunk_size=1024, compression=CompressionType.ZSTD)
+        writer.start(profile="ros2", library="test")
+        schema = writer.register_schema(t.JOINT_STATE, "ros2msg",
+                                        t.message_definition(t.JOINT_STATE))
+        for topic, names, values in (("/a", NAMES, lambda i: [i, -i]),
+                                     ("/b", ["j"], lambda i: [i])):
+            channel = writer.register_channel(topic, "cdr", schema)
+            for i in range(count):
+                message = m.joint_state(i * TICK_NS, names, np.array(values(i), dtype=float))
+                writer.add_message(channel, log_time=i * TICK_NS, publish_time=i * TICK_NS,
+                                   data=t.serialize(message, t.JOINT_STATE))
+        writer.finish()
     return path
 
 
@@ -241,8 +253,13 @@ def test_a_topic_read_reads_only_the_chunks_that_hold_it(tmp_path: Path) -> None
 
 
 def test_a_time_range_reads_only_its_chunks(tmp_path: Path) -> None:
-    path = _damage_chunk(_topic_after_topic(tmp_path / "log.mcap"),
-                         lambda c, ch: c.message_start_time >= 150 * TICK_NS)
+    whole = _topic_after_topic(tmp_path / "log.mcap")
+    with open(whole, "rb") as stream:
+        chunk = next(c for c in sorted(make_reader(stream).get_summary().chunk_indexes,
+                                       key=lambda c: c.chunk_start_offset)
+                     if c.message_start_time >= 150 * TICK_NS)  # one of /a's (written first)
+    lost = (chunk.message_end_time - chunk.message_start_time) // TICK_NS + 1
+    path = _damage_chunk(whole, lambda c, ch: c.message_start_time >= 150 * TICK_NS)
     reader = LogReader(path, check=False)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -252,7 +269,7 @@ def test_a_time_range_reads_only_its_chunks(tmp_path: Path) -> None:
         assert len(rows) == 22
         assert [b for b in reader.batches("/a", end_ns=5 * TICK_NS)][0][0].tolist() == [
             i * TICK_NS for i in range(6)]
-    with pytest.warns(DamagedLogWarning, match="recovered 389 messages"):
+    with pytest.warns(DamagedLogWarning, match=f"recovered {400 - lost} messages"):
         assert not reader.check()
     assert reader.damaged_chunks == 1
 
