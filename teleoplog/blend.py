@@ -49,10 +49,14 @@ def blend_durations(initial_difference: np.ndarray, cartesian: np.ndarray,
     return np.clip(ticks, min_ticks, max_ticks).astype(np.int64)
 
 
-def sigmoid_beta(ticks_since_switch: int | np.ndarray, durations: np.ndarray) -> np.ndarray:
-    """beta_n of S28 (rescaled to exactly 0 at i = 0 and 1 at i >= Delta y_n), in [0, 1]."""
+def sigmoid_beta(ticks_since_switch: int | np.ndarray, durations: np.ndarray,
+                 rescaled: bool = True) -> np.ndarray:
+    """beta_n of S28, in [0, 1]: rescaled to exactly 0 at i = 0 and 1 at i >= Delta y_n
+    (``rescaled``), else the raw sigmoid as printed (0.0025 ... 0.9975)."""
     progress = np.clip(np.divide.outer(ticks_since_switch, durations), 0.0, 1.0)
     raw = 1.0 / (1.0 + np.exp(-BETA_STEEPNESS * (progress - 0.5)))
+    if not rescaled:
+        return raw
     return np.clip((raw - _SIGMOID_AT_START) / _SIGMOID_SPAN, 0.0, 1.0)
 
 
@@ -61,16 +65,18 @@ class PolicyBlend:
 
     The whole S28 schedule beta(i), i = 0 ... max Delta y_n, and its complement 1 - beta(i)
     are computed once at the switch (a blend lasts at most ``max_ticks``); every tick then
-    reads a row of them.
+    reads a row of them. ``rescaled``: see :func:`sigmoid_beta`.
     """
 
     def __init__(self, source: np.ndarray, target: np.ndarray, cartesian: np.ndarray,
-                 min_ticks: int = DEFAULT_MIN_TICKS, max_ticks: int = DEFAULT_MAX_TICKS) -> None:
+                 min_ticks: int = DEFAULT_MIN_TICKS, max_ticks: int = DEFAULT_MAX_TICKS,
+                 rescaled: bool = True) -> None:
         self.durations = blend_durations(np.asarray(target) - np.asarray(source), cartesian,
                                          min_ticks, max_ticks)
         self.ticks = 0
         self._last_tick = int(self.durations.max())
-        self._schedule = sigmoid_beta(np.arange(self._last_tick + 1), self.durations)  # S28
+        self._schedule = sigmoid_beta(np.arange(self._last_tick + 1), self.durations,
+                                      rescaled)                                   # S28
         self._complement = 1.0 - self._schedule
         self._schedule.flags.writeable = False
         self._complement.flags.writeable = False
@@ -95,10 +101,6 @@ class PolicyBlend:
         mixed = self.source_weight * source
         mixed += self.beta * target
         return mixed
-
-    def future_betas(self, n_ticks: int) -> np.ndarray:
-        """beta at the next n ticks [n, C] (for the horizon samples; read-only)."""
-        return self._ahead(self._schedule, n_ticks)[1:]
 
     def mix_ahead(self, source: np.ndarray, target: np.ndarray, n_ticks: int) -> np.ndarray:
         """(1 - beta) source + beta target at this tick and the next n [1 + n, C] (the

@@ -25,7 +25,7 @@ from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
-from teleoplog.promp.recognition import TaskBank
+from teleoplog.promp.recognition import TaskBank, recognise
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_modulation import (
     continuous_alpha,
@@ -77,7 +77,7 @@ class ProMPForecaster:
 
     def recognise(self, t_s: np.ndarray, y: np.ndarray) -> int:
         """k_hat = argmin_k of the S17 distance."""
-        return int(np.argmin(self.distances(t_s, y)))
+        return recognise(self.distances(t_s, y))
 
     def estimate_alpha(self, task_index: int, t_s: np.ndarray, y: np.ndarray) -> float:
         """alpha_hat by the predictor's ``alpha_mode`` (S18 or its variants)."""

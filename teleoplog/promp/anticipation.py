@@ -19,11 +19,17 @@ def phase_of(time_since_onset_ns: int, alpha: float, mean_duration_ns: int) -> f
     return min(max(alpha * time_since_onset_ns / mean_duration_ns, 0.0), 1.0)
 
 
-def phases_at(times_since_onset_ns: np.ndarray, alpha: float,
-              mean_duration_ns: int) -> np.ndarray:
-    """:func:`phase_of` of int64 times [n] -> [n] (S23)."""
-    return np.clip(alpha * times_since_onset_ns.astype(np.float64) / mean_duration_ns,
-                   0.0, 1.0)
+def phases_at(times: np.ndarray, alpha: float | np.ndarray, mean_duration: float) -> np.ndarray:
+    """v = alpha t / T_k clamped to [0, 1] (S23 with S18's time modulation) at times [n]
+    since the onset, in the unit of ``mean_duration`` (ns or s): [n]; with alphas [A]:
+    [A, n]."""
+    return np.clip(np.multiply.outer(alpha, np.asarray(times, dtype=np.float64))
+                   / mean_duration, 0.0, 1.0)
+
+
+def phases_at_rates(rates: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The same phases from precomputed rates alpha / T_k [...]: [..., n]."""
+    return np.clip(np.multiply.outer(rates, times), 0.0, 1.0)
 
 
 def anticipation_time(now_ns: int, onset_ns: int, tau_b_ns: int) -> int:

@@ -28,13 +28,18 @@ At every tick (Appendix IV-C to IV-G):
    and the posterior is no longer corrected, so the reference would stay on the learned
    mean, away from the operator's last pose, for as long as the silence lasts (S29).
 
-Beyond the paper: every ``refit_interval_ns`` alpha is re-estimated on all observations so
-far and the tasks compared again, each at its best time modulation (with hysteresis);
-before S29 falls back, another task, or the same task at another speed, that keeps every
-observation so far inside its learned distribution is looked for; a change of alpha or task
-re-conditions the new prior on all observations at once (closed form from sufficient
-statistics) and blends from the previous reference to the new prediction. During
-recognition a pause does not end a motion that has moved (only a twitch's rest does).
+The modes and the transitions between them are :mod:`teleoplog.promp.transitions`.
+
+Beyond the paper, each a :class:`~teleoplog.prediction.PredictorConfig` option (the paper
+preset turns them off): ``re_recognition``, every ``refit_interval_ns`` alpha is
+re-estimated on all observations so far and the tasks compared again, each at its best time
+modulation (with hysteresis); ``rescue_search``, before S29 falls back, another task, or
+the same task at another speed, that keeps every observation so far inside its learned
+distribution is looked for; ``silent_stream_hand_back`` (step 5's silent stream). A change
+of alpha or task re-conditions the new prior on all observations at once (closed form from
+sufficient statistics) and blends from the previous reference to the new prediction.
+During recognition a pause does not end a motion that has moved (only a twitch's rest
+does).
 """
 
 from __future__ import annotations
@@ -47,7 +52,8 @@ import numpy as np
 from teleoplog.blend import PolicyBlend
 from teleoplog.channels import HAND_CHANNELS
 from teleoplog.errors import ConfigError
-from teleoplog.predictors import (
+from teleoplog.prediction import (
+    Mode,
     Observation,
     ObservationCounters,
     ObservationFilter,
@@ -55,10 +61,10 @@ from teleoplog.predictors import (
     PredictorOutput,
     empty_output,
 )
-from teleoplog.promp.anticipation import anticipation_time, phase_of, phases_at
+from teleoplog.promp.anticipation import anticipation_time, phase_of, phases_at, phases_at_rates
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
-from teleoplog.promp.recognition import ModulatedDistances, RunningDistances, TaskBank
+from teleoplog.promp.recognition import ModulatedDistances, RunningDistances, TaskBank, recognise
 from teleoplog.promp.segmentation import StampOrderedSpeeds
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_grid import TimeGridTable
@@ -69,16 +75,16 @@ from teleoplog.promp.time_modulation import (
     discrete_alpha,
     likelihood_alpha,
 )
+from teleoplog.promp.transitions import Event, Situation, next_event
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 ALPHA_GRID_POINTS = 15
+"""Time modulations tried per task when the tasks are compared again (refits, S29)."""
 INSIDE_GRID_POINTS = 41
 """Time modulations tried when the observations left the learned distribution (S29)."""
 INSIDE_SEARCH_POINTS = 60
 """Observations (evenly subsampled) on which those time modulations are compared."""
-
-"""Time modulations tried per task when the tasks are compared again (refits, S29)."""
 
 
 @dataclass
@@ -106,7 +112,7 @@ class _Reading:
     basis: TimeGridTable
     """phi(v) rows [m] at v = alpha t / T_k (S23)."""
     bounds: TimeGridTable
-    """The S29 test's rows [2, F]: the learned mean and std + margin on the fallback
+    """The S29 test's rows [2, F]: the learned mean and Delta_sigma on the fallback
     channels."""
 
 
@@ -159,7 +165,7 @@ class PrescientPredictor:
         self._fallback_index = np.array([position[c] for c in wanted], dtype=np.intp)
         self._noise_var = np.where(self._cartesian, config.cartesian_noise_std,
                                    config.posture_noise_std) ** 2
-        self._bank = TaskBank(model)
+        self._bank = TaskBank(model, scaled=config.distance_scale == "channel-std")
         index = self._fallback_index
         self._fallback_priors = [
             (np.ascontiguousarray(t.weight_mean[index]),
@@ -180,7 +186,7 @@ class PrescientPredictor:
     def reset(self) -> None:
         """Forget everything: back to idle, before the first observation."""
         self.filter.reset()
-        self.mode = "idle"
+        self.mode = Mode.IDLE
         self._recent = StampOrderedSpeeds(self._groups, self._velocity_window)
         self._idle_from_ns: int | None = None
         """Onsets are looked for after this stamp (the newest when the last motion ended)."""
@@ -227,7 +233,7 @@ class PrescientPredictor:
                 self._last_arrival_ns = now_ns
                 self._observe(int(observation.send_ns), accepted[0])
         if self.filter.latest is None:
-            return empty_output("idle", len(self.channels), tau_b_ns)
+            return empty_output(Mode.IDLE, len(self.channels), tau_b_ns)
         self._update_mode(now_ns, tau_b_ns)
         return self._output(now_ns, tau_b_ns)
 
@@ -240,7 +246,7 @@ class PrescientPredictor:
         if motion is None:
             if self._idle_from_ns is not None:
                 moving = [s for s in moving if s > self._idle_from_ns]
-            if moving:
+            if moving:                                                # ONSET
                 self._start_motion(min(moving), max(moving))
             return
         if moving:
@@ -248,7 +254,7 @@ class PrescientPredictor:
         if stamp < motion.onset_ns:
             earlier = [s for s in moving if s < motion.onset_ns
                        and (self._idle_from_ns is None or s > self._idle_from_ns)]
-            if earlier and self.mode == "recognising":
+            if earlier and self.mode is Mode.RECOGNISING:            # EARLIER_ONSET
                 self._start_motion(min(earlier), motion.last_moving_ns, motion)
             return
         self._add_observation(motion, stamp, values)
@@ -263,7 +269,7 @@ class PrescientPredictor:
             onset_ns=onset_ns, last_moving_ns=last_moving_ns,
             modulated_distances=ModulatedDistances(self._bank, self._alpha_grid))
         self._distances.reset()
-        self.mode = "recognising"
+        self.mode = Mode.RECOGNISING
         stamps, values = self._recent.since(onset_ns)
         if previous is not None:
             held = bisect_left(stamps, previous.onset_ns)
@@ -278,11 +284,11 @@ class PrescientPredictor:
         motion.values.append(values)
         since_onset = stamp - motion.onset_ns
         self._distances.add(since_onset, values)
-        if self.mode == "prescient":
+        if self.mode is Mode.PRESCIENT:
             reading = self._reading(motion)
             motion.posterior.condition(reading.basis.row(since_onset), values)  # S19-S23
             if self._fallback_index.size:                                   # S29's trigger
-                bounds = reading.bounds.row(since_onset)                    # mean, std + 5 cm
+                bounds = reading.bounds.row(since_onset)                    # mean, Delta_sigma
                 if (np.abs(values[self._fallback_index] - bounds[0]) > bounds[1]).any():
                     motion.diverged = True
 
@@ -316,18 +322,29 @@ class PrescientPredictor:
             return False
         return self._excess(task_index, phi, values) > 0.0
 
+    def _learned_spread(self, task_index: int,
+                        phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """S29: the learned (prior) mean and spread on the fallback channels at phi
+        [..., m]: ([..., F], [..., F]). The spread is the standard deviation
+        (``fallback_bound`` "std") or, as printed, the variance."""
+        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
+        lead, m = phi.shape[:-1], phi.shape[-1]
+        flat = phi.reshape(-1, m)                                   # [n, m]
+        mean = flat @ mean_w.T                                      # [n, F]
+        cov_phi = (flat @ flat_cov.T).reshape(len(flat), len(mean_w), m)  # [n, F, m]
+        variance = np.maximum(np.einsum("nfi,ni->nf", cov_phi, flat), 0.0)
+        spread = variance if self.config.fallback_bound == "variance" else np.sqrt(variance)
+        return mean.reshape(*lead, -1), spread.reshape(*lead, -1)
+
     def _fallback_bounds(self, task_index: int,
                          phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The learned mean and std + margin on the fallback channels at phi [n, m] (S29):
-        ([n, F], [n, F])."""
-        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
-        mean = phi @ mean_w.T                                       # [n, F]
-        cov_phi = (phi @ flat_cov.T).reshape(len(phi), len(mean_w), -1)  # [n, F, m]
-        variance = np.einsum("nfi,ni->nf", cov_phi, phi)
-        return mean, np.sqrt(np.maximum(variance, 0.0)) + self.config.fallback_margin
+        """The learned mean and the threshold Delta_sigma = spread + margin on the fallback
+        channels at phi [n, m] (S29): ([n, F], [n, F])."""
+        mean, spread = self._learned_spread(task_index, phi)
+        return mean, spread + self.config.fallback_margin
 
     def _excess(self, task_index: int, phi: np.ndarray, values: np.ndarray) -> float:
-        """The largest |y - mean| - (std + margin) of n observations on the fallback
+        """The largest |y - mean| - Delta_sigma of n observations on the fallback
         channels (S29 fires when it is positive): phi [n, m], values [n, C]."""
         mean, limit = self._fallback_bounds(task_index, phi)
         return float(np.max(np.abs(values[:, self._fallback_index] - mean) - limit))
@@ -344,52 +361,53 @@ class PrescientPredictor:
         task = self.model.tasks[task_index]
         keep = np.linspace(0, len(t_s) - 1, min(len(t_s), INSIDE_SEARCH_POINTS))
         keep = keep.round().astype(np.intp)
-        mean_w, flat_cov = self._fallback_priors[task_index]       # [F, m], [F m, m]
         rates = self._inside_grid / task.mean_duration_s
-        phi = self.model.basis(np.clip(np.multiply.outer(rates, t_s[keep]), 0.0, 1.0))
-        a, n, m = phi.shape                                         # [A, n, m]
-        mean = (phi.reshape(a * n, m) @ mean_w.T).reshape(a, n, -1)  # [A, n, F]
-        cov_phi = (phi.reshape(a * n, m) @ flat_cov.T).reshape(a, n, len(mean_w), m)
-        std = np.sqrt(np.maximum(np.einsum("anfi,ani->anf", cov_phi, phi), 0.0))
-        excess = (np.abs(y[keep][:, self._fallback_index] - mean) - std).max(axis=(1, 2))
+        phi = self.model.basis(phases_at_rates(rates, t_s[keep]))  # [A, n, m]
+        mean, spread = self._learned_spread(task_index, phi)       # [A, n, F]
+        excess = (np.abs(y[keep][:, self._fallback_index] - mean) - spread).max(axis=(1, 2))
         alpha = float(self._inside_grid[int(np.argmin(excess))])
-        phases = np.clip(alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+        phases = phases_at(t_s, alpha, task.mean_duration_s)
         return None if self._diverges(task_index, self.model.basis(phases), y) else alpha
 
-    def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
+    def _situation(self, now_ns: int) -> Situation:
+        """The conditions of the transitions at this tick (:mod:`~teleoplog.promp.transitions`)."""
         motion = self._motion
-        if motion is None:
-            return
         latest = self.filter.latest.send_ns
-        resting = latest - motion.last_moving_ns >= self.config.rest_duration_ns
-        if self.mode == "recognising":
-            pause = latest - motion.last_moving_ns
-            if resting and (pause >= self.config.max_pause_ns or not self._has_moved(motion)):
-                self._end_motion()
-            elif (latest - motion.onset_ns >= self.config.recognition_window_ns
-                  and len(motion.stamps) >= self.config.min_recognition_observations):
-                self._recognise(now_ns, tau_b_ns)
-        elif self.mode == "prescient" and motion.diverged:
-            self._on_divergence(now_ns, tau_b_ns)
-        elif self.mode == "prescient" and now_ns - self._last_arrival_ns > self.silence_limit_ns:
-            # No observation for longer than the horizon covers: no rest can be seen and the
-            # posterior is not corrected any more, so the motion's end cannot be told from
-            # the observations; back to the last observation (S29, "fallback": as after a
-            # divergence, delayed until the motion ends at a rest).
-            self._start_fallback()
-        elif self.mode == "prescient":
+        mode = self.mode
+        pause = latest - motion.last_moving_ns
+        phase = 0.0
+        if mode is Mode.PRESCIENT:
             task = self.model.tasks[motion.task_index]
             phase = phase_of(latest - motion.onset_ns, motion.alpha, task.mean_duration_ns)
-            pause = latest - motion.last_moving_ns
-            if resting and (phase >= self.config.end_phase or pause >= self.config.max_pause_ns):
-                self._hand_back("delayed")
-            elif phase < 1.0 and latest - motion.last_refit_ns >= self.config.refit_interval_ns:
+        return Situation(
+            mode=mode, resting=pause >= self.config.rest_duration_ns, pause_ns=pause,
+            moved=mode is not Mode.RECOGNISING or self._has_moved(motion),
+            window_ns=latest - motion.onset_ns, n_observations=len(motion.stamps),
+            diverged=motion.diverged, silence_ns=now_ns - self._last_arrival_ns,
+            silence_limit_ns=self.silence_limit_ns, phase=phase,
+            since_refit_ns=latest - motion.last_refit_ns, blending=self._blend is not None)
+
+    def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
+        """The event of this tick (:func:`~teleoplog.promp.transitions.next_event`), acted on."""
+        if self._motion is None:
+            return
+        match next_event(self._situation(now_ns), self.config):
+            case Event.TWITCH_ENDED | Event.HANDED_BACK | Event.FALLBACK_ENDED:
+                self._end_motion()
+            case Event.WINDOW_FULL:
+                self._recognise(now_ns, tau_b_ns)
+            case Event.DIVERGED:
+                self._on_divergence(now_ns, tau_b_ns)
+            case Event.SILENT:
+                # No observation for longer than the horizon covers: no rest can be seen
+                # and the posterior is not corrected any more, so the motion's end cannot
+                # be told from the observations; back to the last observation (S29,
+                # "fallback": as after a divergence, delayed until the motion ends at a rest).
+                self._start_fallback()
+            case Event.MOTION_ENDED:
+                self._hand_back(Mode.DELAYED)
+            case Event.REFIT_DUE:
                 self._refit(now_ns, tau_b_ns)
-        elif self.mode == "delayed" and self._blend is None:
-            # The motion had ended (a rest) before the hand-back: ready for the next onset.
-            self._end_motion()
-        elif self.mode == "fallback" and resting and self._blend is None:
-            self._end_motion()
 
     def _has_moved(self, motion: _Motion) -> bool:
         """Whether an end-effector is now at least ``min_motion_m`` from where the motion
@@ -401,7 +419,7 @@ class PrescientPredictor:
     def _end_motion(self) -> None:
         self._idle_from_ns = self.filter.latest.send_ns
         self._motion = None
-        self.mode = "idle"
+        self.mode = Mode.IDLE
 
     def _estimate_alpha(self, task: TaskModel, t_s: np.ndarray, y: np.ndarray,
                         around: float | None = None) -> float:
@@ -432,7 +450,7 @@ class PrescientPredictor:
             posterior = JointPosterior(task.weight_mean, task.joint_weight_cov, self._noise_var)
         else:
             posterior = ChannelwisePosterior(task.weight_mean, task.weight_cov, self._noise_var)
-        phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+        phases = phases_at(t_s, motion.alpha, task.mean_duration_s)
         posterior.condition_batch(self.model.basis(phases), y)
         motion.posterior = posterior
 
@@ -440,22 +458,23 @@ class PrescientPredictor:
         """S17 on the first observations, then S18, S19-S23 and the S27 blend."""
         motion = self._motion
         t_s, y = motion.arrays()
-        distances = self._distances.distances
-        motion.task_index = int(np.argmin(distances))                        # S17
+        motion.task_index = recognise(self._distances.distances)            # S17
         task = self.model.tasks[motion.task_index]
         motion.alpha = self._estimate_alpha(task, t_s, y)                   # S18
         motion.last_refit_ns = self.filter.latest.send_ns
-        phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
-        if self._diverges(motion.task_index, self.model.basis(phases), y):
-            # S29 on the recognition window: alpha was estimated from half a second of
-            # motion; keep the task if another speed keeps the observations inside it.
-            alpha = self._alpha_inside(motion.task_index, t_s, y)
+        phases = phases_at(t_s, motion.alpha, task.mean_duration_s)
+        if self._diverges(motion.task_index, self.model.basis(phases), y):  # S29
+            # S29 on the recognition window: alpha was estimated from the first part of
+            # the motion; with rescue_search keep the task if another speed keeps the
+            # observations inside it.
+            alpha = self._alpha_inside(motion.task_index, t_s, y) \
+                if self.config.rescue_search else None
             if alpha is None:
-                self.mode = "fallback"
+                self.mode = Mode.FALLBACK
                 return
             motion.alpha = alpha
         self._condition_all(motion, t_s, y)
-        self.mode = "prescient"
+        self.mode = Mode.PRESCIENT
         predicted = self._predict(now_ns, tau_b_ns)[0]
         delayed = self.filter.latest.values
         source = None if self._blend is None else self._mix_current(delayed, predicted)
@@ -494,9 +513,13 @@ class PrescientPredictor:
         distribution: another task that fits the observations better (the first
         recognition may have confused two tasks that start alike), else the same task at
         another speed (alpha was estimated from the start of the motion). A reading that
-        does not hold for ``refit_interval_ns`` is not looked for again: S29 falls back."""
+        does not hold for ``refit_interval_ns`` is not looked for again: S29 falls back.
+        Without ``rescue_search``, S29 falls back at once (the paper)."""
         motion = self._motion
         latest = self.filter.latest.send_ns
+        if not self.config.rescue_search:
+            self._start_fallback()
+            return
         if latest - motion.last_rescue_ns < self.config.refit_interval_ns:
             self._start_fallback()       # the last reading did not hold: the motion is new
             return
@@ -519,9 +542,10 @@ class PrescientPredictor:
 
     def _start_fallback(self) -> None:
         """S29: blend from the last reference (frozen) to the delayed signal."""
-        self._hand_back("fallback")
+        self._hand_back(Mode.FALLBACK)
 
-    def _hand_back(self, mode: str) -> None:
+    def _hand_back(self, mode: Mode) -> None:
+        """S29's blend from the last reference (frozen) to the delayed signal."""
         self.mode = mode
         previous = self._last_reference
         self._new_blend(previous, self.filter.latest.values, previous.copy(),
@@ -530,7 +554,7 @@ class PrescientPredictor:
     def _new_blend(self, start: np.ndarray, target: np.ndarray, source: np.ndarray | None,
                    to_prediction: bool) -> None:
         blend = PolicyBlend(start, target, self._cartesian, self.config.blend_min_ticks,
-                            self.config.blend_max_ticks)
+                            self.config.blend_max_ticks, self.config.blend_rescaled)
         weight = np.zeros(len(self.channels)) if source is None else self._last_beta.copy()
         self._blend = _Blend(blend=blend, source=source, to_prediction=to_prediction,
                              source_weight=weight, source_rest=1.0 - weight)
@@ -554,7 +578,7 @@ class PrescientPredictor:
         delayed = self.filter.latest.values
         horizon_ticks = self.config.horizon_ticks
         samples = predicted = None
-        if self.mode == "prescient":
+        if self.mode is Mode.PRESCIENT:
             samples = self._predict(now_ns, tau_b_ns)
             predicted = samples[0].copy()
         state = self._blend
@@ -592,5 +616,5 @@ class PrescientPredictor:
             distances = self._distances.as_dict()
         return PredictorOutput(
             reference=reference, delayed=delayed.copy(), predicted=predicted, horizon=horizon,
-            mode=self.mode, task=task, task_distances=distances, alpha=alpha, beta=beta,
+            mode=self.mode.value, task=task, task_distances=distances, alpha=alpha, beta=beta,
             tau_f_ns=self.filter.tau_f_ns, tau_b_ns=tau_b_ns)

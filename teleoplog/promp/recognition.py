@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from teleoplog.promp.anticipation import phases_at_rates
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.time_grid import TimeGridTable
@@ -23,15 +24,20 @@ MAX_DISTANCE_POINTS = 100
 
 
 class TaskBank:
-    """All tasks' prior means stacked, for vectorised S17 over tasks."""
+    """All tasks' prior means stacked, for vectorised S17 over tasks.
 
-    def __init__(self, model: ProMPModel) -> None:
+    ``scaled``: each channel's |y - Phi mu| divided by the channel's scale (the default);
+    False: S17's plain absolute differences (metres and radians added as printed).
+    """
+
+    def __init__(self, model: ProMPModel, scaled: bool = True) -> None:
         self.names = model.task_names
         self.basis: RBFBasis = model.basis
         self.means = np.stack([t.weight_mean for t in model.tasks])        # [K, C, m]
         self.means_t = np.ascontiguousarray(np.swapaxes(self.means, 1, 2))  # [K, m, C]
         self.durations_s = np.array([t.mean_duration_s for t in model.tasks])
-        self.inv_scales = 1.0 / model.channel_scales
+        self.inv_scales = 1.0 / model.channel_scales if scaled \
+            else np.ones(len(model.channels))
         self.channel_weights = self.inv_scales / len(self.inv_scales)
         """Per-channel weights of the mean normalised residual."""
         self.mean_table = TimeGridTable(
@@ -42,7 +48,7 @@ class TaskBank:
     def phases(self, t_s: np.ndarray | float, alphas: np.ndarray | None = None) -> np.ndarray:
         """Phases [K, ...] of times since onset, each task modulated by its alpha (1 = mean)."""
         rate = (alphas if alphas is not None else 1.0) / self.durations_s
-        return np.clip(np.multiply.outer(rate, t_s), 0.0, 1.0)
+        return phases_at_rates(rate, t_s)
 
     def predicted(self, t_s: np.ndarray, alphas: np.ndarray | None = None) -> np.ndarray:
         """Every task's prior mean Phi_t mu_n,k at times since onset t_s [n]: [K, n, C]."""
@@ -111,8 +117,8 @@ class ModulatedDistances:
         and alpha (S17 at S18's modulated phases): [n, K, A]."""
         bank = self.bank
         n_tasks, n_alphas = self._rates.shape
-        phases = np.clip(np.multiply.outer(t_s, self._rates), 0.0, 1.0)        # [n, K, A]
-        phi = bank.basis(phases.transpose(1, 0, 2))                             # [K, n, A, m]
+        phases = phases_at_rates(self._rates, t_s)                              # [K, A, n]
+        phi = bank.basis(phases.transpose(0, 2, 1))                             # [K, n, A, m]
         predicted = phi.reshape(n_tasks, -1, bank.basis.n_basis) @ bank.means_t  # [K, n A, C]
         predicted = predicted.reshape(n_tasks, len(t_s), n_alphas, -1)
         predicted -= y[:, None, :]
@@ -158,7 +164,7 @@ class RunningDistances:
         return self._as_dict.copy()
 
 
-def recognise(bank: TaskBank, t_s: np.ndarray, y: np.ndarray) -> tuple[int, np.ndarray]:
-    """k_hat = argmin_k of the S17 distance, with every task at its mean duration."""
-    distances = bank.distances(t_s, y)
-    return int(np.argmin(distances)), distances
+def recognise(distances: np.ndarray) -> int:
+    """k_hat = argmin_k of the S17 distances [K] (:meth:`TaskBank.distances`, or the running
+    :attr:`RunningDistances.distances` the predictor keeps)."""
+    return int(np.argmin(distances))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from teleoplog.promp.anticipation import phases_at
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.bounded_search import minimize_bounded
 
@@ -47,8 +48,7 @@ def alpha_fit_errors(alphas: np.ndarray, t_s: np.ndarray, y: np.ndarray,
                      inv_scales: np.ndarray) -> np.ndarray:
     """The S18 objective for each candidate alpha [A]: the mean normalised |y - Phi mu|."""
     t_s, y = _subsample(np.asarray(t_s, dtype=np.float64), y)
-    phases = np.clip(np.multiply.outer(np.asarray(alphas, dtype=np.float64), t_s) / duration_s,
-                     0.0, 1.0)
+    phases = phases_at(t_s, np.asarray(alphas, dtype=np.float64), duration_s)  # [A, n]
     predicted = basis(phases) @ weight_mean.T                               # [A, n, C]
     return (np.abs(y - predicted) * inv_scales).mean(axis=(1, 2))
 
@@ -129,7 +129,7 @@ class MarginalLikelihood:
 
     def __call__(self, alphas: np.ndarray) -> np.ndarray:
         """log p(y | alpha) for each alpha [A]."""
-        phases = np.clip(np.multiply.outer(alphas, self.t_s) / self.duration_s, 0.0, 1.0)
+        phases = phases_at(self.t_s, alphas, self.duration_s)                  # [A, n]
         phi = self.basis(phases)                                            # [A, n, m]
         residual = phi @ self._mean_t
         residual = np.subtract(self.y, residual, out=residual)              # [A, n, C]

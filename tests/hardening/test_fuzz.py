@@ -354,7 +354,7 @@ def test_blend_of_any_gap_goes_from_source_to_target_monotonically(gap, scale, m
     assert np.all(betas[0] == 0) and np.all(betas[-1] == 1)
     assert np.all((betas >= 0) & (betas <= 1)) and np.all(np.diff(betas, axis=0) >= 0)
     np.testing.assert_array_equal(blend.mix(source, target), target)
-    assert np.all(blend.future_betas(5) == 1)
+    np.testing.assert_array_equal(blend.mix_ahead(source, target, 5), np.tile(target, (6, 1)))
 
 
 # -- the recorder's packet bytes are rosbags' bytes ---------------------------------------------

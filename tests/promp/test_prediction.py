@@ -26,7 +26,8 @@ def test_tasks_are_recognised_from_the_first_second(long_model, long_test_motion
     for motion in long_test_motions:
         t_s, y, _, _ = _motion_samples(long_model, motion)
         first = t_s <= 1.0
-        k, distances = recognise(bank, t_s[first], y[first])
+        distances = bank.distances(t_s[first], y[first])
+        k = recognise(distances)
         assert long_model.task_names[k] == motion.demo.task
         assert distances[k] < 0.8 * np.delete(distances, k).min()
 
@@ -43,7 +44,7 @@ def test_prediction_error_shrinks_as_more_of_the_motion_is_observed(long_model,
     for motion in long_test_motions:
         t_s, y, truth_t, truth = _motion_samples(long_model, motion)
         first = t_s <= 1.0
-        k, _ = recognise(bank, t_s[first], y[first])
+        k = recognise(bank.distances(t_s[first], y[first]))
         task = long_model.tasks[k]
         duration = motion.duration_ns / 1e9
         future = (truth_t >= duration / 2) & (truth_t <= duration * 0.95)
