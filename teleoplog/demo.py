@@ -22,7 +22,7 @@ from teleoplog.batch import (
     run_jobs,
 )
 from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
-from teleoplog.errors import TeleoplogError
+from teleoplog.errors import ConfigError, TeleoplogError
 from teleoplog.replay.api import replay_job
 from teleoplog.replay.config import ReplayConfig
 
@@ -81,18 +81,24 @@ def train_demo_model(logs: Path, out: Path) -> Path:
 
 def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
              progress: Callable[[JobResult], None] | None = None,
-             on_stage: Callable[[str, int], None] | None = None) -> DemoResult:
-    """The whole demo; outputs under ``out`` (model, compensated/ and delayed/ replays)."""
+             on_stage: Callable[[str, int], None] | None = None,
+             preset: str = "default", limit: int | None = None) -> DemoResult:
+    """The whole demo; outputs under ``out`` (model, compensated/ and delayed/ replays).
+
+    ``preset``: the replays' options (:meth:`ReplayConfig.preset`); ``limit``: at most that
+    many test motions, taken in turn from each task's folder."""
     check_workers(workers)
-    ReplayConfig(seed=seed, ik=ik)  # impossible options fail before any work is done
+    if limit is not None and limit < 1:
+        raise ConfigError(f"--limit must be at least 1, got {limit}")
+    ReplayConfig.preset(preset, seed=seed, ik=ik)  # impossible options fail before any work
     logs = ensure_sample_logs(out)
     if on_stage:
         on_stage("training the ProMPs on the sample training set", 0)
     model = train_demo_model(logs, out)
-    tests = find_logs([logs / "test"])
+    tests = _in_turn(find_logs([logs / "test"]), limit)
     jobs: dict[str, list[Job]] = {}
     for predictor, folder in (("promp", "compensated"), ("delayed", "delayed")):
-        config = ReplayConfig(predictor=predictor, seed=seed, ik=ik).to_dict()
+        config = ReplayConfig.preset(preset, predictor=predictor, seed=seed, ik=ik).to_dict()
         jobs[folder] = plan_jobs(tests, [logs / "test"], out / folder,
                                  {"model": str(model), "config": config})
     if on_stage:
@@ -121,6 +127,21 @@ def run_demo(out: Path, workers: int = 2, seed: int = 0, ik: bool = True,
     recording = write_demo_recording(results["compensated"], out)
     return DemoResult(model, table, recording, results, recognised, len(compensated),
                       vs_operator, _undelayed_rms(compensated, channels))
+
+
+def _in_turn(logs: list[Path], limit: int | None) -> list[Path]:
+    """At most ``limit`` logs, one from each folder (task) in turn, in the folders' order."""
+    if limit is None or limit >= len(logs):
+        return logs
+    by_folder: dict[Path, list[Path]] = {}
+    for log in logs:
+        by_folder.setdefault(log.parent, []).append(log)
+    chosen: list[Path] = []
+    while len(chosen) < limit:
+        for folder in by_folder.values():
+            if folder and len(chosen) < limit:
+                chosen.append(folder.pop(0))
+    return sorted(chosen)
 
 
 def _undelayed_rms(summaries: list[dict[str, Any]], channels: list[str]) -> dict[str, float]:

@@ -56,7 +56,7 @@ class ProMPForecaster:
         if config.joint_covariance and not model.has_joint_covariance:
             raise ConfigError("joint_covariance needs a model trained with the joint "
                               "covariance (teleoplog train --joint-covariance)")
-        self.bank = TaskBank(model)
+        self.bank = TaskBank(model, scaled=config.distance_scale == "channel-std")
         self.noise_var = np.where(cartesian_mask(model.channels), config.cartesian_noise_std,
                                   config.posture_noise_std) ** 2
         self._factors: dict[int, np.ndarray] = {}

@@ -149,14 +149,18 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
     predictor_config = PredictorConfig(**config.predictor_options)
     predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
     robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model,
-                            reference_lowpass_s=config.reference_lowpass_s)
+                            reference_lowpass_s=config.reference_lowpass_s,
+                            ik_options=config.ik_options)
     result = run_replay(stream, predictor, robot, config, progress)
     if config.ik and config.undelayed_pass:
+        ik_key = tuple(sorted(config.ik_options.items()))
         result.undelayed_ns, result.undelayed = cached_undelayed_trajectory(
-            result.ideal, (config.robot_side, config.robot_model, config.reference_lowpass_s),
+            result.ideal,
+            (config.robot_side, config.robot_model, config.reference_lowpass_s, ik_key),
             lambda: make_robot_side(config.robot_side, config.ik, channels,
                                     config.robot_model, cameras=False,
-                                    reference_lowpass_s=config.reference_lowpass_s),
+                                    reference_lowpass_s=config.reference_lowpass_s,
+                                    ik_options=config.ik_options),
             config.tick_ns)
     summary = summarize_result(result)
     if out is not None:

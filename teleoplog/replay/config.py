@@ -54,6 +54,9 @@ class ReplayConfig:
     robot_model: str = "iCubGazeboV2_7"
     seed: int = 0
     predictor_options: dict[str, Any] = field(default_factory=dict)
+    """:class:`~teleoplog.prediction.PredictorConfig` fields (S17-S29)."""
+    ik_options: dict[str, Any] = field(default_factory=dict)
+    """:class:`~teleoplog.control.config.IKConfig` fields of the robot side's IK (S1)."""
 
     def __post_init__(self) -> None:
         if self.predictor not in PREDICTORS:
@@ -75,6 +78,14 @@ class ReplayConfig:
             raise ConfigError("rates must be positive")
         if self.tick_rate_hz % self.controller_rate_hz:
             raise ConfigError("the tick rate must be a multiple of the controller rate")
+        if self.ik_options:
+            from teleoplog.control.config import IKConfig
+
+            known = {f.name for f in fields(IKConfig)}
+            unknown = sorted(str(k) for k in self.ik_options if k not in known)
+            if unknown:
+                raise ConfigError(f"unknown IK option {unknown[0]!r}")
+            IKConfig(**self.ik_options)  # its values checked here, not mid-replay
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any]) -> ReplayConfig:
@@ -91,6 +102,18 @@ class ReplayConfig:
         except TypeError as error:  # a value of the wrong kind, e.g. a list for a number
             raise ConfigError(f"bad replay configuration: {error}") from None
 
+    @classmethod
+    def preset(cls, name: str, **values: Any) -> ReplayConfig:
+        """A configuration under preset ``name`` ("default" or "paper": the paper's S1 and
+        S17-S29 as printed, docs/architecture.md); ``values`` as for the constructor, their
+        ``predictor_options`` and ``ik_options`` over the preset's."""
+        from teleoplog.presets import preset_options
+
+        predictor, ik = preset_options(name)
+        predictor.update(values.pop("predictor_options", None) or {})
+        ik.update(values.pop("ik_options", None) or {})
+        return cls(**values, predictor_options=predictor, ik_options=ik)
+
     @property
     def tick_ns(self) -> int:
         """The tick period on the replay's integer-nanosecond clock."""
@@ -102,5 +125,9 @@ class ReplayConfig:
         return int(round(self.tick_rate_hz / self.controller_rate_hz))
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data for the provenance record."""
-        return asdict(self)
+        """Plain data for the provenance record (``ik_options`` only when given: the records
+        of the default IK stay as they were)."""
+        values = asdict(self)
+        if not values["ik_options"]:
+            del values["ik_options"]
+        return values

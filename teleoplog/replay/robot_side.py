@@ -103,12 +103,14 @@ class KinematicRobot:
     """IK iterations that bring the home posture onto the first reference before the replay
     (the operator starts teleoperating with the robot in the matching posture)."""
 
-    def __init__(self, channels: Sequence[str], model_name: str) -> None:
+    def __init__(self, channels: Sequence[str], model_name: str,
+                 ik_options: dict | None = None) -> None:
+        from teleoplog.control.config import IKConfig
         from teleoplog.control.ik import WholeBodyIK
 
         self.channels = tuple(channels)
         self.robot = _robot_model(model_name)
-        self.ik = WholeBodyIK(self.robot)
+        self.ik = WholeBodyIK(self.robot, IKConfig(**ik_options) if ik_options else None)
         self._achieved_index: np.ndarray | None = None
         self._frame_slots: list[tuple[str, int]] | None = None
 
@@ -167,8 +169,9 @@ class SimulatedRobot(KinematicRobot):
     simulated base pose, so a robot that sways or falls shows it in the feedback.
     """
 
-    def __init__(self, channels: Sequence[str], model_name: str, cameras: bool = True) -> None:
-        super().__init__(channels, model_name)
+    def __init__(self, channels: Sequence[str], model_name: str, cameras: bool = True,
+                 ik_options: dict | None = None) -> None:
+        super().__init__(channels, model_name, ik_options)
         from teleoplog.sim.simulator import RobotSimulator
 
         self.sim = RobotSimulator()
@@ -262,13 +265,15 @@ class LowPassedReferences:
 
 
 def make_robot_side(kind: str, ik: bool, channels: Sequence[str], model_name: str,
-                    cameras: bool = True, reference_lowpass_s: float = 0.0):
+                    cameras: bool = True, reference_lowpass_s: float = 0.0,
+                    ik_options: dict | None = None):
     """The robot side named by a replay configuration (``cameras``: the simulated one's;
-    ``reference_lowpass_s`` > 0: its references low-passed first, :class:`LowPassedReferences`)."""
+    ``reference_lowpass_s`` > 0: its references low-passed first, :class:`LowPassedReferences`;
+    ``ik_options``: :class:`~teleoplog.control.config.IKConfig` fields)."""
     if not ik:
         robot = ReferenceRobot(channels)
     elif kind == "simulated":
-        robot = SimulatedRobot(channels, model_name, cameras)
+        robot = SimulatedRobot(channels, model_name, cameras, ik_options)
     else:
-        robot = KinematicRobot(channels, model_name)
+        robot = KinematicRobot(channels, model_name, ik_options)
     return LowPassedReferences(robot, reference_lowpass_s) if reference_lowpass_s > 0 else robot

@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from teleoplog import strict_json
+from teleoplog.prediction import PRESETS
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
 from teleoplog_cli.progress import new_bar
 
@@ -49,12 +50,14 @@ from teleoplog_cli.progress import new_bar
                    "0.2:4.0:0.2); --no-ik and --sweep-limit recommended.")
 @click.option("--sweep-limit", type=int, default=None,
               help="Motions in the sweep [default: --limit].")
+@click.option("--preset", type=click.Choice(PRESETS), default="default", show_default=True,
+              help="paper: the paper's S1 and S17-S29 as printed (docs/architecture.md).")
 def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Path | None,
                  forward_delay: str, backward_delay_s: float, no_ik: bool, workers: int,
                  seed: int, limit: int | None, grouping: str, skipped: tuple[str, ...],
                  horizons: str, train_paths: tuple[Path, ...], no_lstm: bool,
                  lstm_epochs: int, lstm_seeds: int, sweep: str | None,
-                 sweep_limit: int | None) -> None:
+                 sweep_limit: int | None, preset: str) -> None:
     """Evaluate MODEL's predictions on test LOGS or folders: Table S1 (error after observing
     part of a motion), Table S2 (feedback error with and without compensation), Fig. S7/S8
     (point predicted 1 s / 2 s ahead: ProMP, LSTM, constant velocity, delayed) and an
@@ -71,8 +74,8 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     except ValueError:
         raise ConfigError(f"bad --horizons {horizons!r}: use e.g. 1,2") from None
     config = EvalConfig(
-        replay=ReplayConfig(forward_delay=forward_delay, backward_delay_s=backward_delay_s,
-                            ik=not no_ik, seed=seed),
+        replay=ReplayConfig.preset(preset, forward_delay=forward_delay,
+                                   backward_delay_s=backward_delay_s, ik=not no_ik, seed=seed),
         grouping=grouping, limit=limit, workers=workers,
         parts=tuple(p for p in PARTS if p not in skipped),
         ahead=AheadConfig(horizons_s=horizon_values),
@@ -124,26 +127,32 @@ class _Progress:
 
 
 @click.command("results")
-@click.option("--out", type=click.Path(path_type=Path), default=Path("docs/results.md"),
-              show_default=True, help="The Markdown page (its images go to images/results/ "
-                                      "beside it).")
-@click.option("--work", type=click.Path(path_type=Path), default=Path("results_work"),
-              show_default=True, help="Models, replays, reports and the LSTM cache.")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="The Markdown page (its images go to images/results/ beside it) "
+                   "[default: docs/results.md; with --preset paper docs/results-paper.md].")
+@click.option("--work", type=click.Path(path_type=Path), default=None,
+              help="Models, replays, reports and the LSTM cache [default: results_work; "
+                   "with --preset paper results_work_paper].")
 @click.option("--sample-logs", type=click.Path(path_type=Path), default=None,
               help="The sample datasets [default: the source tree's sample_logs/].")
 @click.option("--workers", type=int, default=2, show_default=True)
 @click.option("--quick", is_flag=True, help="A fast smoke version (few motions, short LSTM, "
                                             "two sweep points, no IK).")
-def results_command(out: Path, work: Path, sample_logs: Path | None, workers: int,
-                    quick: bool) -> None:
+@click.option("--preset", type=click.Choice(PRESETS), default="default", show_default=True,
+              help="paper: the paper's S1 and S17-S29 as printed (docs/architecture.md).")
+def results_command(out: Path | None, work: Path | None, sample_logs: Path | None,
+                    workers: int, quick: bool, preset: str) -> None:
     """Evaluate the three sample datasets and write the results page (docs/results.md),
     next to the paper's Tables S1 and S2 (about 10 minutes on 2 cores)."""
     from teleoplog.analysis.results import ResultsConfig, generate_results
     from teleoplog.demo import sample_logs_dir
 
+    suffix = "" if preset == "default" else f"-{preset}"
+    out = out or Path(f"docs/results{suffix}.md")
+    work = work or Path(f"results_work{suffix.replace('-', '_')}")
     logs = sample_logs or sample_logs_dir()
-    config = (ResultsConfig.quick(logs, work, workers) if quick
-              else ResultsConfig(logs, work, workers))
+    config = (ResultsConfig.quick(logs, work, workers, preset) if quick
+              else ResultsConfig(logs, work, workers, preset=preset))
     progress = _Progress()
     path = generate_results(out, config, progress.on_stage, progress.tick)
     progress.finish()

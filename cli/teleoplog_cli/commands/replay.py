@@ -9,6 +9,7 @@ import click
 
 from teleoplog import strict_json
 from teleoplog.batch import check_workers
+from teleoplog.prediction import PRESETS
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
@@ -58,6 +59,10 @@ def replay_options(function):
                           "(s): smooths the staircase a jittery network makes, which a "
                           "simulated robot cannot follow (docs/simulation.md); 0: none."),
         click.option("--seed", type=int, default=0, show_default=True),
+        click.option("--preset", type=click.Choice(PRESETS), default="default",
+                     show_default=True,
+                     help="paper: the paper's S1 and S17-S29 as printed, every documented "
+                          "deviation switched back (docs/architecture.md)."),
     ]
     return apply_options(function, options)
 
@@ -73,8 +78,9 @@ def _config(options: dict, ctx: click.Context) -> ReplayConfig:
     no_ik = options.pop("no_ik")
     no_undelayed_pass = options.pop("no_undelayed_pass")
     options.pop("model")
-    return ReplayConfig(**options, ik=not no_ik, undelayed_pass=not no_undelayed_pass,
-                        delays_from=str(delays_from) if delays_from else None)
+    return ReplayConfig.preset(options.pop("preset"), **options, ik=not no_ik,
+                               undelayed_pass=not no_undelayed_pass,
+                               delays_from=str(delays_from) if delays_from else None)
 
 
 @click.command()
@@ -155,7 +161,11 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
               show_default=True, help="Where the model, replays and table go.")
 @click.option("--workers", type=int, default=2, show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
-def demo(out: Path, workers: int, seed: int) -> None:
+@click.option("--preset", type=click.Choice(PRESETS), default="default", show_default=True,
+              help="paper: the paper's S1 and S17-S29 as printed (docs/architecture.md).")
+@click.option("--limit", type=int, default=None,
+              help="Replay at most N test motions (taken in turn from each task).")
+def demo(out: Path, workers: int, seed: int, preset: str, limit: int | None) -> None:
     """Train on the sample logs, replay the test motions at 1.5 s round trip with and
     without compensation, and print a Table S2-like summary."""
     from teleoplog.analysis.tables import format_table_s2
@@ -173,7 +183,8 @@ def demo(out: Path, workers: int, seed: int) -> None:
     def progress(_result) -> None:
         bar_holder["bar"].update(1)
 
-    result = run_demo(out, workers=workers, seed=seed, progress=progress, on_stage=on_stage)
+    result = run_demo(out, workers=workers, seed=seed, progress=progress, on_stage=on_stage,
+                      preset=preset, limit=limit)
     if "bar" in bar_holder:
         bar_holder["bar"].render_finish()
     click.echo(format_table_s2(result.table, "Feedback RMS against the non-delayed motion "
