@@ -112,6 +112,7 @@ class EvalConfig:
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
+        data["replay"] = self.replay.to_dict()
         data["parts"] = list(self.parts)
         data["sweep_s"] = list(self.sweep_s)
         return data

@@ -23,6 +23,7 @@ import numpy as np
 
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
+from teleoplog.promp.anticipation import phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import TaskBank, recognise
@@ -98,9 +99,7 @@ class ProMPForecaster:
                               self.model.basis, self.bank.inv_scales)
 
     def _phi(self, task: TaskModel, alpha: float, t_s: np.ndarray) -> np.ndarray:
-        phases = np.clip(alpha * np.asarray(t_s, dtype=np.float64) / task.mean_duration_s,
-                         0.0, 1.0)
-        return self.model.basis(phases)
+        return self.model.basis(phases_at(t_s, alpha, task.mean_duration_s))
 
     def prior(self, task_index: int, query_s: np.ndarray, alpha: float = 1.0) -> np.ndarray:
         """The task's prior mean at the query times [n, C] (no observation)."""
