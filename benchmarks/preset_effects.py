@@ -7,7 +7,7 @@ compensated replays (hands' feedback RMS in cm and postures' in rad, mean over m
 channels, against the non-delayed motion) with the delayed baseline's beside them.
 
     python benchmarks/preset_effects.py --no-ik            # the predictor's switches
-    python benchmarks/preset_effects.py --only ik          # the IK's switches, with the IK
+    python benchmarks/preset_effects.py --only "default|ik"   # the IK's switches, with the IK
 
 On demand (about 3 minutes without the IK, 2 per variant with it, on 2 cores).
 """
@@ -15,6 +15,7 @@ On demand (about 3 minutes without the IK, 2 per variant with it, on 2 cores).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -62,7 +63,8 @@ def _figures(summary: dict) -> tuple[float, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--no-ik", action="store_true", help="Replays without the IK.")
-    parser.add_argument("--only", default=None, help="Variants whose name contains this.")
+    parser.add_argument("--only", default=None,
+                        help="Variants whose name matches this regular expression.")
     args = parser.parse_args(argv)
     logs = find_logs([SAMPLES / "test"])
     with tempfile.TemporaryDirectory() as scratch:
@@ -77,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
               "fallback ticks |")
         print("| --- | --- | --- | --- | --- | --- |")
         for name, (predictor, ik) in SWITCHES.items():
-            if args.only and args.only not in name:
+            if args.only and not re.search(args.only, name):
                 continue
             if args.no_ik and ik and not predictor:
                 continue

@@ -108,7 +108,8 @@ class Situation:
     pause_ns: int
     """Since the last observation faster than the onset speed."""
     moved: bool
-    """An end-effector is at least ``min_motion_m`` from where the motion started."""
+    """An end-effector is at least ``min_motion_m`` from where the motion started (only
+    looked at while recognising; True otherwise)."""
     window_ns: int
     """The send-time span of the observations since the onset."""
     n_observations: int

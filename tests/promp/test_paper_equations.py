@@ -157,7 +157,9 @@ def test_s29_falls_back_when_a_hand_leaves_the_learned_mean_by_the_spread_plus_5
         trained_model, test_motions, bound):
     """Delta_sigma = the learned std (default) or variance (as printed) + 5 cm: 1 mm inside
     keeps the prediction, 1 mm outside falls back (S29)."""
-    config = _single_reading_config(fallback_bound=bound)
+    # The default's bound is the standard deviation: not passed, so that it is pinned.
+    config = _single_reading_config(**({} if bound == "std" else {"fallback_bound": bound}))
+    assert config.fallback_bound == bound
     margin = 0.05
     assert config.fallback_margin == margin == PredictorConfig.paper().fallback_margin
 
