@@ -23,9 +23,10 @@ import numpy as np
 
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
+from teleoplog.promp.anticipation import phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
-from teleoplog.promp.recognition import TaskBank
+from teleoplog.promp.recognition import TaskBank, recognise
 from teleoplog.promp.task_model import TaskModel
 from teleoplog.promp.time_modulation import (
     continuous_alpha,
@@ -56,7 +57,7 @@ class ProMPForecaster:
         if config.joint_covariance and not model.has_joint_covariance:
             raise ConfigError("joint_covariance needs a model trained with the joint "
                               "covariance (teleoplog train --joint-covariance)")
-        self.bank = TaskBank(model)
+        self.bank = TaskBank(model, scaled=config.distance_scale == "channel-std")
         self.noise_var = np.where(cartesian_mask(model.channels), config.cartesian_noise_std,
                                   config.posture_noise_std) ** 2
         self._factors: dict[int, np.ndarray] = {}
@@ -77,7 +78,7 @@ class ProMPForecaster:
 
     def recognise(self, t_s: np.ndarray, y: np.ndarray) -> int:
         """k_hat = argmin_k of the S17 distance."""
-        return int(np.argmin(self.distances(t_s, y)))
+        return recognise(self.distances(t_s, y))
 
     def estimate_alpha(self, task_index: int, t_s: np.ndarray, y: np.ndarray) -> float:
         """alpha_hat by the predictor's ``alpha_mode`` (S18 or its variants)."""
@@ -98,9 +99,7 @@ class ProMPForecaster:
                               self.model.basis, self.bank.inv_scales)
 
     def _phi(self, task: TaskModel, alpha: float, t_s: np.ndarray) -> np.ndarray:
-        phases = np.clip(alpha * np.asarray(t_s, dtype=np.float64) / task.mean_duration_s,
-                         0.0, 1.0)
-        return self.model.basis(phases)
+        return self.model.basis(phases_at(t_s, alpha, task.mean_duration_s))
 
     def prior(self, task_index: int, query_s: np.ndarray, alpha: float = 1.0) -> np.ndarray:
         """The task's prior mean at the query times [n, C] (no observation)."""

@@ -7,9 +7,18 @@ from pathlib import Path
 
 import click
 
+from teleoplog.preset_names import PRESETS
 from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
 from teleoplog_cli.commands.batch import batch_options, run_batch
-from teleoplog_cli.options import DELAY_S, SEED, WORKERS, apply_options, output_file, output_folder
+from teleoplog_cli.options import (
+    COUNT,
+    DELAY_S,
+    SEED,
+    WORKERS,
+    apply_options,
+    output_file,
+    output_folder,
+)
 from teleoplog_cli.progress import StageProgress
 
 
@@ -55,6 +64,10 @@ def replay_options(function):
                           "(s): smooths the staircase a jittery network makes, which a "
                           "simulated robot cannot follow (docs/simulation.md); 0: none."),
         click.option("--seed", type=SEED, default=0, show_default=True),
+        click.option("--preset", type=click.Choice(PRESETS), default="default",
+                     show_default=True,
+                     help="paper: the paper's S1 and S17-S29 as printed, every documented "
+                          "deviation switched back (docs/architecture.md)."),
     ]
     return apply_options(function, options)
 
@@ -70,8 +83,9 @@ def _config(options: dict, ctx: click.Context) -> ReplayConfig:
     no_ik = options.pop("no_ik")
     no_undelayed_pass = options.pop("no_undelayed_pass")
     options.pop("model")
-    return ReplayConfig(**options, ik=not no_ik, undelayed_pass=not no_undelayed_pass,
-                        delays_from=str(delays_from) if delays_from else None)
+    return ReplayConfig.preset(options.pop("preset"), **options, ik=not no_ik,
+                               undelayed_pass=not no_undelayed_pass,
+                               delays_from=str(delays_from) if delays_from else None)
 
 
 @click.command()
@@ -164,7 +178,11 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
               show_default=True, help="Where the model, replays and table go.")
 @click.option("--workers", type=WORKERS, default=2, show_default=True)
 @click.option("--seed", type=SEED, default=0, show_default=True)
-def demo(out: Path, workers: int, seed: int) -> None:
+@click.option("--preset", type=click.Choice(PRESETS), default="default", show_default=True,
+              help="paper: the paper's S1 and S17-S29 as printed (docs/architecture.md).")
+@click.option("--limit", type=COUNT, default=None,
+              help="Replay at most N test motions (taken in turn from each task).")
+def demo(out: Path, workers: int, seed: int, preset: str, limit: int | None) -> None:
     """Train on the sample logs, replay the test motions at 1.5 s round trip with and
     without compensation, and print a Table S2-like summary."""
     from teleoplog.analysis.tables import format_table_s2
@@ -173,7 +191,8 @@ def demo(out: Path, workers: int, seed: int) -> None:
     out.mkdir(parents=True, exist_ok=True)  # an output folder it cannot make fails first
     with StageProgress() as progress:
         result = run_demo(out, workers=workers, seed=seed,
-                          progress=lambda _result: progress.step(), on_stage=progress.stage)
+                          progress=lambda _result: progress.step(), on_stage=progress.stage,
+                          preset=preset, limit=limit)
     click.echo(format_table_s2(result.table, "Feedback RMS against the non-delayed motion "
                                f"(mean round trip 1.5 s, {result.motions} test motions)"))
     click.echo(_operator_line(result))
