@@ -32,7 +32,7 @@ class IKConfig:
 
     ``zmp_com_depth`` ("zmp" only): how far (m) inside the ZMP's polygon the CoM's
     projection is held, so that the ZMP can always bring it back
-    (:data:`teleoplog.control.ik.ZMP_COM_DEPTH` explains why).
+    (:data:`teleoplog.control.support_limit.ZMP_COM_DEPTH` explains why).
 
     ``active_set_step``: each solve first tries the previous tick's active set (one KKT
     solve, kept when it meets the optimality conditions; :mod:`teleoplog.control.qp`);

@@ -39,24 +39,16 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from teleoplog.channels import POSTURE_CHANNELS, REFERENCE_CHANNELS
+from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.control.config import IKConfig
+from teleoplog.control.kinematics import Kinematics
 from teleoplog.control.limits import JointVelocityBoxes
 from teleoplog.control.qp import DenseQP, QPSolution
-from teleoplog.control.robot import (
-    BASE_FRAME,
-    HEAD_FRAME,
-    SOLE_FRAMES,
-    RobotModel,
-)
+from teleoplog.control.robot import REPORTED_FRAMES, RobotModel
+from teleoplog.control.support_limit import SupportPolygonLimit
 from teleoplog.control.support_polygon import SupportPolygon
-from teleoplog.control.tasks import HAND_TASK_FRAMES, build_task_layout
+from teleoplog.control.tasks import ChannelTask, S1Tasks, s1_tasks
 from teleoplog.errors import ConfigError
-
-N_EQUALITIES = 13
-"""Rows of S1's equality: 6 per sole, 1 for com_x."""
-N_SOLE_EQUALITIES = 12
-"""The soles' rows (first): what remains of the equality once com_x is relaxed."""
 
 RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
     "com": (("com_x",), ("com_x", "support_polygon")),
@@ -64,33 +56,9 @@ RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
 }
 """What each successive relaxation drops, per support method."""
 
-ZMP_COM_DEPTH = IKConfig.zmp_com_depth
-"""The default of ``IKConfig.zmp_com_depth``: in "zmp" mode, how far (m) inside the ZMP's
-polygon the CoM's projection is held.
+RELAXED_EQUALITY = "com_x"
+"""The equality channel that the first relaxation level moves into the cost."""
 
-Cart-table: c_ddot = g / c_z (c - zmp). A CoM at rest on the ZMP polygon's edge can only be
-accelerated outward (or held): the ZMP rows allow it at most g / c_z times its depth
-inward, so from depth 0 it never comes back. Held ZMP_COM_DEPTH inside, it can always be
-accelerated back by g ZMP_COM_DEPTH / c_z (0.18 m/s^2 on the iCub at home)."""
-
-
-def capture_lead(com_height: float, gravity: float, dt: float) -> float:
-    """alpha of the discrete capture point ``xi_k = c_k + alpha cdot_(k-1)`` (s).
-
-    With the ZMP rows' finite-difference cart-table model, ``cdot_k = cdot_(k-1) +
-    omega^2 dt (c_k - zmp_k)`` (omega^2 = g / c_z) and ``c_(k+1) = c_k + cdot_k dt``, this
-    alpha (the positive root of ``omega^2 alpha^2 + omega^2 dt alpha - 1 = 0``, about
-    1/omega - dt/2) makes ``xi_(k+1) - zmp_k = lambda (xi_k - zmp_k)``, lambda =
-    1 / (1 - alpha omega^2 dt) > 1: the capture point diverges from the ZMP, the CoM
-    converges to it. So while xi stays in a polygon, a ZMP in that polygon (zmp = xi) keeps
-    it there and the CoM with it: the state stays viable; a CoM moving toward an edge too
-    fast to be stopped with the ZMP inside has its xi beyond it.
-    """
-    return 0.5 * (math.sqrt(dt * dt + 4.0 * com_height / gravity) - dt)
-
-
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_LOCAL = pin.ReferenceFrame.LOCAL
 _sum = np.add.reduce
 
 
@@ -130,13 +98,12 @@ class IKResult:
     @property
     def task_errors(self) -> dict[str, float]:
         """Reference minus achieved per task: m or rad; norms for the hands; soles' drift (m)."""
-        error = self.reference - self.achieved
-        errors = {
-            "com_x": float(error[0]), "com_y": float(error[1]), "waist_z": float(error[2]),
-            "r_hand": float(np.linalg.norm(error[3:6])),
-            "l_hand": float(np.linalg.norm(error[6:9])),
-        }
-        errors.update(zip(POSTURE_CHANNELS, error[9:].tolist(), strict=True))
+        error = dict(zip(self.channels, (self.reference - self.achieved).tolist(), strict=True))
+        errors = {c: error.pop(c) for c in ("com_x", "com_y", "waist_z")}
+        for side in ("r", "l"):
+            axes = np.array([error.pop(f"{side}_hand_{a}") for a in "xyz"])
+            errors[f"{side}_hand"] = float(np.linalg.norm(axes))
+        errors.update(error)  # the postures
         placements = dict(zip(self.frame_names, self.frame_placements, strict=True))
         for name, reference in zip(("l_sole", "r_sole"), self.sole_references, strict=True):
             drift = placements[name].translation - reference.translation
@@ -166,67 +133,160 @@ class IKResult:
 
 
 def achieved_reference(robot: RobotModel, q: np.ndarray) -> np.ndarray:
-    """Forward kinematics of q on REFERENCE_CHANNELS (com_x, com_y, waist_z, hands, postures)."""
-    model, data = robot.model, robot.data
-    com = pin.centerOfMass(model, data, q)  # also runs forward kinematics
-    pin.updateFramePlacements(model, data)
-    hands = [data.oMf[robot.frame_id(f)].translation for f in HAND_TASK_FRAMES]
-    waist_z = data.oMf[robot.frame_id(BASE_FRAME)].translation[2]
-    postures = [q[robot.q_index[c]] for c in POSTURE_CHANNELS]
-    return np.concatenate([com[:2], [waist_z], hands[0], hands[1], postures])
+    """Forward kinematics of q on REFERENCE_CHANNELS, by S1's tasks (a fresh computation)."""
+    tasks = s1_tasks(robot, IKConfig())
+    kinematics = Kinematics(robot, tasks.frames)
+    for task in (*tasks.equalities, *tasks.costs):
+        task.bind(kinematics)
+    kinematics.update(np.asarray(q, dtype=np.float64))
+    values = np.concatenate([
+        *(t.achieved(kinematics) for t in (*tasks.equalities, *tasks.costs)),
+        tasks.posture.achieved(kinematics.q),
+    ])
+    position = {c: i for i, c in enumerate(tasks.channels)}
+    return values[[position[c] for c in REFERENCE_CHANNELS]]
+
+
+def _blocks(sizes: Sequence[int], start: int = 0) -> list[slice]:
+    """Consecutive row blocks of these sizes from ``start``."""
+    bounds = np.cumsum([start, *sizes]).tolist()
+    return [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def _positions(channels: Sequence[str], of: Sequence[str]) -> np.ndarray:
+    """Positions of ``of`` in ``channels``."""
+    return np.array([channels.index(c) for c in of], dtype=np.intp)
+
+
+def _rows_of(
+    channels: Sequence[str], of: Sequence[str], scalar: bool = False
+) -> int | slice | np.ndarray:
+    """Positions of ``of`` in ``channels``: a slice when they are consecutive (a view, no
+    gather), else an index array; with ``scalar``, one channel's position as an int."""
+    positions = _positions(channels, of)
+    first = int(positions[0])
+    if scalar and len(positions) == 1:
+        return first
+    if np.array_equal(positions, np.arange(first, first + len(positions))):
+        return slice(first, first + len(positions))
+    return positions
 
 
 class WholeBodyIK:
     """The whole-body QP controller S1 on a :class:`RobotModel`; call :meth:`step` per tick.
 
-    Internally the joint-space arrays are in the model's order (``q[7:]``, ``v[6:]``), so
-    a tick needs no gather/scatter; results are reported on the robot's ``joint_names``.
+    The QP is assembled from task and limit objects (:mod:`teleoplog.control.tasks`,
+    :class:`~teleoplog.control.limits.JointVelocityBoxes`,
+    :class:`~teleoplog.control.support_limit.SupportPolygonLimit`), each writing its rows
+    into preallocated slices of one Hessian, one equality and one inequality matrix; the
+    rows of each task are found by channel name once, here. Internally the joint-space
+    arrays are in the model's order (``q[7:]``, ``v[6:]``), so a tick needs no
+    gather/scatter; results are reported on the robot's ``joint_names``.
     """
 
-    def __init__(self, robot: RobotModel, config: IKConfig | None = None) -> None:
+    def __init__(
+        self, robot: RobotModel, config: IKConfig | None = None, tasks: S1Tasks | None = None
+    ) -> None:
         self.robot = robot
         self.config = config if config is not None else IKConfig()
-        self.layout = build_task_layout(robot, self.config)
-        model = robot.model
-        self._model = model
-        self._data = model.createData()
-        self._data_com = self._data.com[0]  # a live view of the CoM in data (read per tick)
-        # Frame order of every per-tick list: root_link, r_hand, l_hand, head, l_sole, r_sole.
+        self.tasks = tasks if tasks is not None else s1_tasks(robot, self.config)
+        channels = self.tasks.channels
+        if sorted(channels) != sorted(REFERENCE_CHANNELS):
+            raise ValueError(
+                "the IK's tasks must track each of REFERENCE_CHANNELS once, got "
+                + ", ".join(channels)
+            )
         self._frame_names = (
-            BASE_FRAME, *HAND_TASK_FRAMES, HEAD_FRAME, SOLE_FRAMES["l"], SOLE_FRAMES["r"]
+            *REPORTED_FRAMES, *(f for f in self.tasks.frames if f not in REPORTED_FRAMES)
         )
-        self._fids = [robot.frame_id(f) for f in self._frame_names]
-        self._models = (model,) * len(self._fids)  # the arguments of one frame update each
-        self._datas = (self._data,) * len(self._fids)
-        self._posture_q = self.layout.posture_q
-        self._channel_maps: dict[tuple[str, ...], np.ndarray | None] = {}
-        self._last_channels: Sequence[str] | None = None
-        self._last_index: np.ndarray | None = None
-        self._last_width = 0
-        nv = model.nv
-        self._nv = nv
+        kinematics = self._kinematics = Kinematics(robot, self._frame_names)
+        self._model = robot.model
+        nv = self._nv = robot.nv
+        # Channel tasks, in the order of the achieved vector's parts (= tasks.channels).
+        self._channel_tasks: tuple[ChannelTask, ...] = (
+            *self.tasks.equalities, *self.tasks.costs
+        )
+        for task in (*self._channel_tasks, *self.tasks.contacts):
+            task.bind(kinematics)
+        self._posture = self.tasks.posture
+        self._posture_achieved = self._posture.achieved
+        # achieved (in tasks.channels' order) to REFERENCE_CHANNELS: None when the same.
+        self._achieved_order = (
+            None if channels == REFERENCE_CHANNELS else _positions(channels, REFERENCE_CHANNELS)
+        )
+        # Cartesian cost rows: one block of Jt per task, rows scaled by sqrt(w) / L.
+        costs = self.tasks.costs
+        cost_channels = [c for t in costs for c in t.channels]
+        self._Jt = np.zeros((len(cost_channels), nv))
+        self._cost_positions = _rows_of(REFERENCE_CHANNELS, cost_channels)
+        row_scale = np.sqrt(np.array([t.weight for t in costs for _ in t.channels]))
+        row_scale /= self.config.cartesian_scale
+        self._cost_row_scale = row_scale
+        """sqrt(w) / L of each Cartesian cost row."""
+        self._row_scale = np.repeat(row_scale[:, None], nv, axis=1)  # a same-shape product
+        self._negative_row_scale = -row_scale
+        self._weighted_error = np.zeros(len(cost_channels))
+        # Postural term: the Hessian's diagonal with the damping lambda.
+        self._diagonal = np.full(nv, self.config.damping)
+        self._diagonal[6:] += self._posture.diagonal
+        self._posture_positions = _rows_of(REFERENCE_CHANNELS, self._posture.channels)
+        # Equalities: the contacts' rows first, then the channel equalities, the relaxable
+        # one (com_x) last, so that a relaxed QP keeps a leading block of rows.
+        equalities = sorted(self.tasks.equalities,
+                            key=lambda t: t.channels == (RELAXED_EQUALITY,))
+        if [t.channels for t in equalities].count((RELAXED_EQUALITY,)) != 1:
+            raise ValueError(f"the IK needs exactly one {RELAXED_EQUALITY} equality")
+        contact_rows = sum(c.rows for c in self.tasks.contacts)
+        n_equalities = contact_rows + sum(len(t.channels) for t in equalities)
+        self._A = np.zeros((n_equalities, nv))
+        self._b = np.zeros(n_equalities)
+        self._contact_error = np.zeros(contact_rows)
+        self._b_contacts = self._b[:contact_rows]
+        # Each task's rows: the channel tasks' in Jt (costs) or A (equalities), the
+        # contacts' in A and in their error buffer (b = rate * error).
+        contacts = self.tasks.contacts
+        contact_slices = _blocks([c.rows for c in contacts])
+        equality_slices = _blocks([len(t.channels) for t in equalities], contact_rows)
+        cost_slices = _blocks([len(t.channels) for t in costs])
+        rows_of_task = {
+            **{id(t): self._Jt[at] for t, at in zip(costs, cost_slices, strict=True)},
+            **{id(t): self._A[at] for t, at in zip(equalities, equality_slices, strict=True)},
+        }
+        self._channel_updates = tuple((t.update, rows_of_task[id(t)]) for t in self._channel_tasks)
+        self._contact_updates = tuple(
+            (c.update, self._A[at], self._contact_error[at])
+            for c, at in zip(contacts, contact_slices, strict=True)
+        )
+        self._equality_blocks = tuple(
+            (self._b[at], _rows_of(REFERENCE_CHANNELS, t.channels, scalar=True))
+            for t, at in zip(equalities, equality_slices, strict=True)
+        )
+        self._com_x_row = n_equalities - 1
+        self._kept_equalities = n_equalities - 1
+        """The rows that remain when com_x is relaxed (every row before it)."""
+        self._com_x_scale = math.sqrt(equalities[-1].weight) / self.config.cartesian_scale
+        # Limits: the joints' box, the support polygon.
         to_model = np.array([robot.joint_names.index(j) for j in robot.model_order])
         self._joint_boxes = JointVelocityBoxes(
             robot.lower_position_limits[to_model], robot.upper_position_limits[to_model],
             robot.velocity_limits[to_model],
         )
+        self._support = SupportPolygonLimit(
+            self.config.support_method, self.config.support_margin, self.config.zmp_com_depth,
+            self.config.gravity,
+        )
         # Per-tick buffers, filled in place (a tick allocates only what it returns).
-        self._Jt = np.zeros((len(self.layout.cartesian_channels), nv))
-        # sqrt(w) / L of each row, over the whole row (a same-shape product is cheaper).
-        self._row_scale = np.repeat(self.layout.cartesian_row_scale[:, None], nv, axis=1)
-        self._negative_row_scale = -self.layout.cartesian_row_scale
-        self._weighted_error = np.zeros(len(self.layout.cartesian_channels))
         self._H = np.zeros((nv, nv))
         self._H_diagonal = self._H.reshape(-1)[:: nv + 1]  # a view of H's diagonal
         self._g = np.zeros(nv)
-        self._joint_velocity = np.zeros(nv - 6)
         self._displacement = np.zeros(nv)
-        self._zmp = self.config.support_method == "zmp"
-        self._A = np.zeros((N_EQUALITIES, nv))
-        self._b = np.zeros(N_EQUALITIES)
         self._lower_box = np.full(nv, -np.inf)  # the floating base is free
         self._upper_box = np.full(nv, np.inf)
         self._joint_lower, self._joint_upper = self._lower_box[6:], self._upper_box[6:]
+        self._channel_maps: dict[tuple[str, ...], np.ndarray | None] = {}
+        self._last_channels: Sequence[str] | None = None
+        self._last_index: np.ndarray | None = None
+        self._last_width = 0
         self.reset()
 
     # -- state ---------------------------------------------------------------------------
@@ -244,53 +304,30 @@ class WholeBodyIK:
         q[3:7] /= norm
         self._q = q
         self._update_kinematics(q)
-        self._sole_references = [self._placements[4].copy(), self._placements[5].copy()]
-        polygon = self.robot.support_polygon(q)
-        shrunk = polygon.shrunk(self.config.support_margin)
-        if not shrunk.is_valid():
-            raise ConfigError(
-                f"support margin {self.config.support_margin} m is larger than the feet allow"
-            )
-        # The CoM's own polygon: the ZMP's shrunk by zmp_com_depth in "zmp" mode (a CoM at
-        # rest on the ZMP's edge could not be brought back), the same polygon otherwise.
-        depth = self.config.zmp_com_depth
-        com_polygon = shrunk.shrunk(depth) if self._zmp else shrunk
-        if not com_polygon.is_valid():
-            raise ConfigError(
-                f"support margin {self.config.support_margin} m plus the CoM's "
-                f"{depth} m inside the ZMP's polygon is larger than the feet allow"
-            )
-        self.support_polygon: SupportPolygon = polygon
-        self.shrunk_support_polygon: SupportPolygon = shrunk
-        self.com_support_polygon: SupportPolygon = com_polygon
-        self._support_x_range = (
-            com_polygon.vertices[:, 0].min(), com_polygon.vertices[:, 0].max()
-        )
-        self._support_normals = com_polygon.normals.copy()
-        self._support_offsets = com_polygon.offsets.copy()
-        self._zmp_offsets = shrunk.offsets.copy()
-        rows = len(shrunk.offsets) * (2 if self._zmp else 1)
-        nv = self._nv
-        self._NJ = np.zeros((len(shrunk.offsets), nv))
+        for contact in self.tasks.contacts:
+            contact.hold(self._kinematics)
+        self._update_kinematics(q)  # the contacts' errors against what they now hold
+        self._sole_references = [c.target for c in self.tasks.contacts]
+        support, nv = self._support, self._nv
+        rows = support.place(self.robot.support_polygon(q), nv)
+        self.support_polygon: SupportPolygon = support.polygon
+        self.shrunk_support_polygon: SupportPolygon = support.shrunk
+        self.com_support_polygon: SupportPolygon = support.com_polygon
         self._C = np.zeros((rows, nv))
         self._lower_in = np.full(rows, -np.inf)
         self._upper_in = np.zeros(rows)
         eps, max_iter = self.config.solver_eps_abs, self.config.solver_max_iter
         step = self.config.active_set_step
-        self._qp = DenseQP(nv, N_EQUALITIES, rows, eps, max_iter, step)
+        self._qp = DenseQP(nv, len(self._b), rows, eps, max_iter, step)
         self._relaxation_levels = [
-            (level, DenseQP(nv, N_SOLE_EQUALITIES, rows, eps, max_iter, step))
+            (level, DenseQP(nv, self._kept_equalities, rows, eps, max_iter, step))
             for level in RELAXATION_LEVELS[self.config.support_method]
         ]
         self._Hr = np.zeros((nv, nv))
         self._gr = np.zeros(nv)
         self._Cr = np.zeros((rows, nv))
         self._upper_in_r = np.zeros(rows)
-        self._com_x_scale = (
-            math.sqrt(self.config.relaxed_com_x_weight) / self.config.cartesian_scale
-        )
         self._previous_reference: np.ndarray | None = None
-        self._com_velocity = np.zeros(3)
 
     @property
     def q(self) -> np.ndarray:
@@ -298,21 +335,18 @@ class WholeBodyIK:
         return self._q.copy()
 
     def _update_kinematics(self, q: np.ndarray) -> None:
-        """Joint Jacobians, the used frames' placements, CoM and its Jacobian: once per tick.
-
-        ``jacobianCenterOfMass`` with q runs the forward kinematics and fills the joint
-        Jacobians (``data.J``) as ``computeJointJacobians`` would, to the bit.
-        """
-        model, data = self._model, self._data
-        self._Jcom = pin.jacobianCenterOfMass(model, data, q, True)
-        placements = tuple(map(pin.updateFramePlacement, self._models, self._datas, self._fids))
-        self._placements = placements
-        com = self._com = self._data_com.copy()
-        # The forward kinematics on REFERENCE_CHANNELS (what the references are compared to).
-        self._achieved = np.concatenate((
-            com[:2], placements[0].translation[2:], placements[1].translation,
-            placements[2].translation, q[self._posture_q],
-        ))
+        """The tick's kinematics (:class:`Kinematics`), the achieved reference, and the tasks'
+        Jacobians (into Jt and A) and the contacts' errors: every task is read once here."""
+        kinematics = self._kinematics
+        kinematics.update(q)
+        achieved = np.concatenate(
+            [update(kinematics, rows) for update, rows in self._channel_updates]
+            + [self._posture_achieved(q)]
+        )
+        for update, rows, error in self._contact_updates:
+            update(kinematics, rows, error)
+        order = self._achieved_order
+        self._achieved = achieved if order is None else achieved[order]
 
     def _canonical(self, values: np.ndarray, channels: Sequence[str], what: str) -> np.ndarray:
         """The values on REFERENCE_CHANNELS (a copy), checked for shape and finiteness."""
@@ -369,11 +403,10 @@ class WholeBodyIK:
             rdot = (r - self._previous_reference) / dt
         self._previous_reference = r
         self._dt = dt
-        cfg, lay = self.config, self.layout
-        model, data, q, nv = self._model, self._data, self._q, self._nv
-        Jcom, com, placements, fids = self._Jcom, self._com, self._placements, self._fids
+        cfg, kinematics, posture = self.config, self._kinematics, self._posture
+        q, nv = self._q, self._nv
         # Reference velocities of every channel: feed-forward + gain * (error at the step's
-        # start); the channels are com_x, the Cartesian cost rows (1:9), the postures (9:).
+        # start).
         start = r - rdot * dt
         gain = cfg.task_gain / dt
         desired = start - self._achieved
@@ -381,61 +414,35 @@ class WholeBodyIK:
         desired += rdot
         # Cartesian terms f_i (com_y, waist height, hands), rows scaled by sqrt(w) / L:
         # H = Jt' Jt + diag(w_j + lambda), g = -Jt' (sqrt(w) / L xdot) - w_j qdot_j^r (S1).
-        Jt, jacobian = self._Jt, pin.getFrameJacobian
-        Jt[0] = Jcom[1]
-        Jt[1] = jacobian(model, data, fids[0], _LWA)[2]
-        Jt[2:5] = jacobian(model, data, fids[1], _LWA)[:3]
-        Jt[5:8] = jacobian(model, data, fids[2], _LWA)[:3]
+        Jt = self._Jt  # the tasks' Jacobians, filled by _update_kinematics
         Jt *= self._row_scale
         H = np.matmul(Jt.T, Jt, out=self._H)
-        self._H_diagonal += lay.diagonal
-        weighted = np.multiply(desired[1:9], self._negative_row_scale, out=self._weighted_error)
+        self._H_diagonal += self._diagonal
+        weighted = np.multiply(
+            desired[self._cost_positions], self._negative_row_scale, out=self._weighted_error
+        )
         g = np.matmul(weighted, Jt, out=self._g)
         # Postural terms g_j: the posture channels; the untracked joints pulled toward home.
-        joint_velocity = np.subtract(lay.joint_home, q[7:], out=self._joint_velocity)
-        joint_velocity *= gain
-        joint_velocity[lay.posture_slots] = desired[9:]
-        joint_velocity *= lay.joint_weight
-        g[6:] -= joint_velocity
+        posture.add_to_linear(q, desired[self._posture_positions], gain, g[6:])
         # Equalities: both soles held (6D each), com_x.
-        A, b = self._A, self._b
         equality_gain = cfg.constraint_gain / dt
-        A[0:6] = jacobian(model, data, fids[4], _LOCAL)
-        A[6:12] = jacobian(model, data, fids[5], _LOCAL)
-        references = self._sole_references
-        log6 = pin.log6
-        np.multiply(log6(placements[4].actInv(references[0])).vector, equality_gain, out=b[0:6])
-        np.multiply(log6(placements[5].actInv(references[1])).vector, equality_gain, out=b[6:12])
-        ci = lay.com_x_channel
-        A[12] = Jcom[0]
-        b[12] = rdot[ci] + equality_gain * (start[ci] - com[0])
+        np.multiply(self._contact_error, equality_gain, out=self._b_contacts)
+        achieved = self._achieved
+        for b_rows, at in self._equality_blocks:
+            b_rows[:] = rdot[at] + equality_gain * (start[at] - achieved[at])
         # Support polygon: linearised CoM (and optionally the ZMP) inside the shrunk hull.
-        normals = self._support_normals
-        m = len(self._support_offsets)
-        NJ = np.matmul(normals, Jcom[:2], out=self._NJ)
-        C, upper_in = self._C, self._upper_in
-        np.subtract(self._support_offsets, normals @ com[:2], out=upper_in[:m])
-        # _com_horizon: how far ahead (s) the support rows and the relaxed com_x look.
-        if not self._zmp:
-            np.multiply(NJ, dt, out=C[:m])
-            self._com_horizon = dt
-        else:
-            # Capture point xi = c + alpha cdot instead of c + cdot dt (see capture_lead).
-            horizon = self._com_horizon = dt + capture_lead(com[2], cfg.gravity, dt)
-            np.multiply(NJ, horizon, out=C[:m])
-            lever = com[2] / (cfg.gravity * dt)
-            np.multiply(NJ, -lever, out=C[m:])
-            zmp_depth = self._zmp_offsets - normals @ com[:2]
-            upper_in[m:] = zmp_depth - lever * (normals @ self._com_velocity[:2])
+        support = self._support
+        support.fill(kinematics, dt, self._C, self._upper_in)
         # Box: joint velocity bounds and position limits over the step.
         lower_box, upper_box = self._lower_box, self._upper_box
         self._joint_boxes.fill(q[7:], dt, cfg.limit_gain, self._joint_lower, self._joint_upper)
         # Solve; relax when infeasible (the com_x target outside the polygon skips the try).
-        target_x = com[0] + dt * b[12]
+        target_x = kinematics.com[0] + dt * self._b[self._com_x_row]
         solution: QPSolution | None = None
-        if self._support_x_range[0] <= target_x <= self._support_x_range[1]:
+        if support.x_range[0] <= target_x <= support.x_range[1]:
             solution = self._qp.solve(
-                H, g, A, b, C, self._lower_in, upper_in, lower_box, upper_box
+                H, g, self._A, self._b, self._C, self._lower_in, self._upper_in,
+                lower_box, upper_box,
             )
         relaxed: tuple[str, ...] = ()
         if solution is not None and solution.ok:
@@ -452,9 +459,8 @@ class WholeBodyIK:
         # The solver meets the bounds to its tolerance; make them exact (the base's are inf).
         np.minimum(v, upper_box, out=v)
         np.maximum(v, lower_box, out=v)
-        q_next = pin.integrate(model, q, np.multiply(v, dt, out=self._displacement))
-        if self._zmp:
-            self._com_velocity = Jcom @ v
+        q_next = pin.integrate(self._model, q, np.multiply(v, dt, out=self._displacement))
+        support.record(kinematics, v)
         self._q = q_next
         self._update_kinematics(q_next)
         return self._result(q_next, v, r, relaxed, status, solution.iterations)
@@ -467,33 +473,28 @@ class WholeBodyIK:
         """
         A, b, C = self._A, self._b, self._C
         Hr, gr, Cr = self._Hr, self._gr, self._Cr
-        # The soles' rows only (a zero com_x row would make the KKT system of DenseQP's
-        # active-set step singular).
-        Ar, br = A[:N_SOLE_EQUALITIES], b[:N_SOLE_EQUALITIES]
+        # The other equalities' rows only (a zero com_x row would make the KKT system of
+        # DenseQP's active-set step singular).
+        kept = self._kept_equalities
+        Ar, br = A[:kept], b[:kept]
         upper = self._upper_in_r
         # The com_x target, brought into the support polygon's x extent, as a cost row.
-        com_x = self._com[0]
-        x_lo, x_hi = self._support_x_range
+        support = self._support
+        com_x = self._kinematics.com[0]
+        x_lo, x_hi = support.x_range
         dt = self._dt
-        reachable = min(max(com_x + b[12] * dt, x_lo), x_hi)
-        row = A[12] * self._com_x_scale
+        reachable = min(max(com_x + b[self._com_x_row] * dt, x_lo), x_hi)
+        row = A[self._com_x_row] * self._com_x_scale
         # "com": the CoM there in one tick; "zmp": its capture point (the CoM then follows
         # without overshoot, the ZMP rows bounding how fast the capture point moves).
-        target = (reachable - com_x) / self._com_horizon * self._com_x_scale
+        target = (reachable - com_x) / support.horizon * self._com_x_scale
         np.add(H, np.outer(row, row), out=Hr)
         np.subtract(g, row * target, out=gr)
-        m = len(self._support_offsets)
         solution: QPSolution | None = None
         for level, qp in self._relaxation_levels:
             Cr[:] = C
             upper[:] = self._upper_in
-            if "zmp" in level:  # the ZMP rows dropped, the capture point's made static
-                np.multiply(self._NJ, dt, out=Cr[:m])
-                Cr[m:] = 0.0
-                upper[m:] = np.inf
-            if "support_polygon" in level:
-                Cr[:m] = 0.0
-                upper[:m] = np.inf
+            support.relax(level, dt, Cr, upper)
             solution = qp.solve(
                 Hr, gr, Ar, br, Cr, self._lower_in, upper, self._lower_box, self._upper_box
             )
@@ -509,5 +510,5 @@ class WholeBodyIK:
         return IKResult(
             q.copy(), v, self.robot.joint_names, self.robot.q_indices, REFERENCE_CHANNELS,
             r, self._achieved, relaxed, status, iterations, self._sole_references,
-            self._frame_names, self._placements,
+            self._frame_names, self._kinematics.placements,
         )

@@ -102,18 +102,3 @@ class JointVelocityBoxes:
         np.minimum(out_upper, self._velocity_limit, out=out_upper)
         np.maximum(out_upper, out_lower, out=out_upper)
 
-
-def joint_velocity_box(
-    joint_positions: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    velocity_limit: np.ndarray,
-    dt: float,
-    gain: float,
-    out_lower: np.ndarray,
-    out_upper: np.ndarray,
-) -> None:
-    """:class:`JointVelocityBoxes` for one step with these limits, into ``out_lower`` and
-    ``out_upper``."""
-    JointVelocityBoxes(lower, upper, velocity_limit).fill(
-        joint_positions, dt, gain, out_lower, out_upper)

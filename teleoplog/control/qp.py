@@ -34,6 +34,8 @@ from scipy.linalg import lapack
 from teleoplog.control.proxsuite_backend import proxsuite
 
 _sum = np.add.reduce
+_min = np.minimum.reduce  # ndarray.min without its Python-level wrapper (the same ufunc)
+_max = np.maximum.reduce
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _MAX_ITER = proxsuite.proxqp.QPSolverOutput.PROXQP_MAX_ITER_REACHED
 _INFEASIBLE = proxsuite.proxqp.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE
@@ -210,16 +212,16 @@ class DenseQP:
         x = solution[:n]
         eps = self._eps_abs
         # Feasibility: the smallest slack of every bound and row (negative: violated).
-        slack = min((x - lower_box).min(), (upper_box - x).min())
+        slack = min(_min(x - lower_box), _min(upper_box - x))
         if self.n_in:
             Cx = C @ x
-            slack = min(slack, (upper - Cx).min(), (Cx - lower).min())
+            slack = min(slack, _min(upper - Cx), _min(Cx - lower))
         if not slack >= -eps:
             return None
-        if not np.abs(solution[n:]).max(initial=0.0) <= MAX_MULTIPLIER:
+        if not _max(np.abs(solution[n:]), initial=0.0) <= MAX_MULTIPLIER:
             return None
         # Right signs: >= 0 on an upper bound, <= 0 on a lower one (False for a NaN).
-        if not (solution[n + n_eq :] * active.sign).min(initial=0.0) >= 0.0:
+        if not _min(solution[n + n_eq :] * active.sign, initial=0.0) >= 0.0:
             return None
         residual = K @ solution
         residual -= rhs

@@ -14,10 +14,11 @@ import pinocchio as pin
 import pytest
 from ik_motions import smooth_motion
 
-from teleoplog.control import IKConfig, WholeBodyIK, achieved_reference
-from teleoplog.control.limits import joint_velocity_box
+from teleoplog.channels import POSTURE_CHANNELS, REFERENCE_CHANNELS
+from teleoplog.control import HOME_JOINTS, IKConfig, WholeBodyIK, achieved_reference
+from teleoplog.control.limits import JointVelocityBoxes
 from teleoplog.control.qp import DenseQP
-from teleoplog.control.tasks import build_task_layout
+from teleoplog.control.tasks import POSTURE_WEIGHT_OF
 
 DT = 0.01
 EPS = 1e-9  # both solvers to this tolerance, so that their solutions can be compared closely
@@ -29,7 +30,6 @@ def full_qp(ik: WholeBodyIK, sole_references, reference, velocity, relax_com_x: 
     """S1 over the 38 velocities at the IK's state, before its next tick (support "com")."""
     robot, config = ik.robot, ik.config
     model, data = robot.model, robot.model.createData()
-    layout = build_task_layout(robot, config)
     q = ik.q
     Jcom = pin.jacobianCenterOfMass(model, data, q)
     com = data.com[0].copy()
@@ -40,22 +40,31 @@ def full_qp(ik: WholeBodyIK, sole_references, reference, velocity, relax_com_x: 
 
     start = reference - velocity * DT
     desired = velocity + config.task_gain * (start - achieved_reference(robot, q)) / DT
+    at = {c: i for i, c in enumerate(REFERENCE_CHANNELS)}
     # Cost: Cartesian rows (com_y, waist z, hands) and postural terms, damping (S1).
-    scale = layout.cartesian_row_scale
+    cost_channels = ["com_y", "waist_z", *(f"{s}_hand_{a}" for s in "rl" for a in "xyz")]
+    weights = [config.com_y_weight, config.waist_height_weight] + [config.hand_weight] * 6
+    scale = np.sqrt(weights) / config.cartesian_scale
     rows = np.vstack([Jcom[1], jacobian("root_link", LWA)[2], jacobian("r_hand", LWA)[:3],
                       jacobian("l_hand", LWA)[:3]]) * scale[:, None]
-    H = rows.T @ rows + np.diag(layout.diagonal)
-    g = -rows.T @ (scale * desired[1:9])
-    posture = config.task_gain * (layout.joint_home - q[7:]) / DT
-    posture[layout.posture_slots] = desired[9:]
-    g[6:] -= layout.joint_weight * posture
+    joints = robot.model_order  # q[7:], v[6:]
+    joint_weight = np.array([
+        getattr(config, POSTURE_WEIGHT_OF[j]) if j in POSTURE_CHANNELS
+        else config.home_posture_weight for j in joints
+    ])
+    H = rows.T @ rows + np.diag(np.concatenate([np.zeros(6), joint_weight]) + config.damping)
+    g = -rows.T @ (scale * desired[[at[c] for c in cost_channels]])
+    posture = config.task_gain * (np.array([HOME_JOINTS[j] for j in joints]) - q[7:]) / DT
+    for channel in POSTURE_CHANNELS:
+        posture[joints.index(channel)] = desired[at[channel]]
+    g[6:] -= joint_weight * posture
     # Equalities: both soles held where they were at reset (6D each), com_x.
     gain = config.constraint_gain / DT
     soles = [
         pin.log6(data.oMf[robot.frame_id(f)].actInv(reference_placement)).vector * gain
         for f, reference_placement in zip(("l_sole", "r_sole"), sole_references, strict=True)
     ]
-    com_x_velocity = velocity[0] + gain * (start[0] - com[0])
+    com_x_velocity = velocity[at["com_x"]] + gain * (start[at["com_x"]] - com[0])
     A = np.vstack([jacobian("l_sole", LOCAL), jacobian("r_sole", LOCAL), Jcom[0]])
     b = np.concatenate([soles[0], soles[1], [com_x_velocity]])
     # Support polygon (static projection of the linearised CoM).
@@ -73,10 +82,10 @@ def full_qp(ik: WholeBodyIK, sole_references, reference, velocity, relax_com_x: 
     # Box: the joints' velocity and position limits; the base is free.
     lower_box, upper_box = np.full(model.nv, -np.inf), np.full(model.nv, np.inf)
     order = [robot.joint_names.index(j) for j in robot.model_order]
-    joint_velocity_box(
-        q[7:], robot.lower_position_limits[order], robot.upper_position_limits[order],
-        robot.velocity_limits[order], DT, config.limit_gain, lower_box[6:], upper_box[6:],
-    )
+    JointVelocityBoxes(
+        robot.lower_position_limits[order], robot.upper_position_limits[order],
+        robot.velocity_limits[order],
+    ).fill(q[7:], DT, config.limit_gain, lower_box[6:], upper_box[6:])
     return H, g, A, b, C, np.full(len(upper), -np.inf), upper, lower_box, upper_box
 
 

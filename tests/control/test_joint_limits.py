@@ -8,7 +8,6 @@ from teleoplog.control.limits import (
     CONTROL_POSITION_LIMITS,
     LEG_VELOCITY_CAP,
     JointVelocityBoxes,
-    joint_velocity_box,
     position_limits,
     velocity_limits,
 )
@@ -16,8 +15,8 @@ from teleoplog.control.limits import (
 
 def box(q, lower=-1.0, upper=1.0, vmax=2.0, dt=0.01, gain=0.5):
     lo, hi = np.zeros(1), np.zeros(1)
-    joint_velocity_box(
-        np.array([q]), np.array([lower]), np.array([upper]), np.array([vmax]), dt, gain, lo, hi
+    JointVelocityBoxes(np.array([lower]), np.array([upper]), np.array([vmax])).fill(
+        np.array([q]), dt, gain, lo, hi
     )
     return float(lo[0]), float(hi[0])
 

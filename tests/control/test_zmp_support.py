@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.control import IKConfig, WholeBodyIK
-from teleoplog.control.ik import ZMP_COM_DEPTH, capture_lead
+from teleoplog.control.support_limit import ZMP_COM_DEPTH, capture_lead
 from teleoplog.errors import ConfigError
 from teleoplog.home import home_vector
 
