@@ -1,18 +1,24 @@
 """Benchmark of the whole-body IK (S1): time per 100 Hz tick, and pink on the same problem.
 
 One tick = kinematics (joint Jacobians, frames, CoM) + building the QP + its solve (the
-active-set step, or proxsuite) + integration + the result. The peer is pink (PyPI
-``pin-pink``) solving the same tasks on the same iCub model with proxsuite (through
-qpsolvers): hands and waist height as frame tasks, com_y and com_x (a heavy cost: pink's
-equality constraints are whole tasks), the posture references as one posture task, both
-soles as hard equality constraints, and the velocity and configuration limits. pink has
-no support polygon limit; ours is included in our timing. Ours is also timed with
-proxsuite on every tick (``IKConfig(active_set_step=False)``: the same solver as pink's).
+active-set step, or proxsuite) + integration + the result. Ours is also timed with
+proxsuite on every tick (``IKConfig(active_set_step=False)``).
+
+The peer is pink (PyPI ``pin-pink``) solving **the project's exact S1 rows**
+(:mod:`teleoplog.control.pink_s1`: the same tasks and weights, the soles and com_x as
+equalities, the support polygon, the same joint velocity and position bounds; its
+velocities agree with ours to 1e-7 rad/s, tests/control/test_pink_s1.py), through
+qpsolvers with proxqp (``eps_abs=1e-9``: the accuracy at which it agrees with ours; with
+qpsolvers' default tolerance it differs by up to 4e-4 rad/s, timed too) and with daqp.
+``pink_default_tasks``: pink's own task set on the same motion (pink's FrameTask and
+PostureTask, a posture weight of 0.72 on every joint, identity target rotations, com_x as
+a cost, no support polygon), a different and easier problem, kept for reference only.
 Times are thread CPU times on one core (the process is pinned), medians over the ticks.
-Run: ``python benchmarks/bench_control.py`` (``--quick`` for 400 ticks).
+Run: ``python benchmarks/bench_control.py`` (``--quick`` for 400 ticks, pink 200).
 
 Measured on 15 Dec on the 2-core machine: 73-77 us per tick (before the active-set step:
-100 us), 98 us with proxsuite only, pink 467 us. See docs/controller.md (Speed).
+100 us), 98 us with proxsuite only, pink's default task set 467 us. See
+docs/performance.md and docs/controller.md (Speed) for the like-for-like figures.
 """
 
 from __future__ import annotations
@@ -99,8 +105,29 @@ def time_ours(robot: RobotModel, reference: np.ndarray,
     }
 
 
-def time_pink(robot: RobotModel, reference: np.ndarray) -> float | None:
-    """Median per-tick time (us) of pink on the same tasks, or None if pink is missing."""
+def time_pink_s1(robot: RobotModel, reference: np.ndarray, solver: str,
+                 **options: float) -> float | None:
+    """Median per-tick time (us) of pink on S1's exact rows (solve + integrate + update,
+    what our tick does), or None if pink or the solver is missing."""
+    try:
+        from teleoplog.control.pink_s1 import PinkS1, quiet_pink
+
+        peer = PinkS1(robot, solver=solver, **options)
+    except ImportError:
+        return None
+    quiet_pink()
+    times = []
+    for k, row in enumerate(reference):
+        start = _clock()
+        peer.step(row, dt=DT)
+        if k >= 50:
+            times.append(_clock() - start)
+    return _median_us(times)
+
+
+def time_pink_default_tasks(robot: RobotModel, reference: np.ndarray) -> float | None:
+    """Median per-tick time (us) of pink with its own default task set (a different
+    problem: see the module's docstring), or None if pink is missing."""
     try:
         import logging
 
@@ -158,8 +185,19 @@ def time_pink(robot: RobotModel, reference: np.ndarray) -> float | None:
     return _median_us(times)
 
 
+PINK_RUNS = {
+    "pink_s1_proxqp": ("pink (pin-pink), S1's exact rows, proxqp eps_abs=1e-9",
+                       "proxqp", {"eps_abs": 1e-9}),
+    "pink_s1_daqp": ("pink (pin-pink), S1's exact rows, daqp", "daqp", {}),
+    "pink_s1_proxqp_default_eps": (
+        "pink (pin-pink), S1's exact rows, proxqp at qpsolvers' default tolerance",
+        "proxqp", {}),
+}
+"""The like-for-like peers: row name, description, qpsolvers solver, its options."""
+
+
 def run(quick: bool) -> list[dict]:
-    """Per-tick times of the IK on one core; pink's time and the speed ratio."""
+    """Per-tick times of the IK on one core; pink's times on the same rows, the ratios."""
     affinity = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
     if affinity:
         os.sched_setaffinity(0, {min(affinity)})
@@ -168,20 +206,29 @@ def run(quick: bool) -> list[dict]:
         reference = reference_motion(400 if quick else 3000)
         ours = time_ours(robot, reference)
         proxsuite_only = time_ours(robot, reference, IKConfig(active_set_step=False))
-        peer = time_pink(robot, reference[: 200 if quick else 1000])
+        peer_reference = reference[: 200 if quick else 1000]
+        peers = {
+            name: (label, time_pink_s1(robot, peer_reference, solver, **options))
+            for name, (label, solver, options) in PINK_RUNS.items()
+        }
+        default_tasks = time_pink_default_tasks(robot, peer_reference)
     finally:
         if affinity:
             os.sched_setaffinity(0, affinity)
-    peer_name = "pink (pin-pink) solve_ik, proxqp via qpsolvers"
-    speedup = None if peer is None else peer / ours["step"]
+    like_for_like_label, like_for_like = peers["pink_s1_proxqp"]
+
+    def ratio(peer: float | None, value: float) -> float | None:
+        return None if peer is None else peer / value
+
     results = [
         {"name": "ik_tick_median", "value": ours["step"], "unit": "us",
-         "peer": peer_name if peer is not None else None, "speedup": speedup},
+         "peer": like_for_like_label if like_for_like is not None else None,
+         "speedup": ratio(like_for_like, ours["step"])},
         {"name": "ik_tick_p90", "value": ours["step_p90"], "unit": "us",
          "peer": None, "speedup": None},
         {"name": "ik_tick_median_proxsuite_only", "value": proxsuite_only["step"],
-         "unit": "us", "peer": peer_name if peer is not None else None,
-         "speedup": None if peer is None else peer / proxsuite_only["step"]},
+         "unit": "us", "peer": like_for_like_label if like_for_like is not None else None,
+         "speedup": ratio(like_for_like, proxsuite_only["step"])},
         {"name": "ik_qp_solve_median", "value": ours["qp"], "unit": "us",
          "peer": None, "speedup": None},
         {"name": "ik_kinematics_median", "value": ours["kinematics"], "unit": "us",
@@ -189,13 +236,20 @@ def run(quick: bool) -> list[dict]:
         {"name": "ik_ticks_per_second", "value": 1e6 / ours["step"], "unit": "1/s",
          "peer": None, "speedup": None},
     ]
-    if peer is not None:
-        results.append({"name": "pink_tick_median", "value": peer, "unit": "us",
-                        "peer": None, "speedup": None})
+    for name, (label, value) in peers.items():
+        if value is not None:  # the speedup: this peer's time over our tick's
+            results.append({"name": f"{name}_tick_median", "value": value, "unit": "us",
+                            "peer": label, "speedup": ratio(value, ours["step"])})
+    if default_tasks is not None:
+        results.append({
+            "name": "pink_default_tasks_tick_median", "value": default_tasks, "unit": "us",
+            "peer": "pink's default task set (a different problem), proxqp",
+            "speedup": ratio(default_tasks, ours["step"]),
+        })
     return results
 
 
 if __name__ == "__main__":
     for row in run(quick="--quick" in sys.argv):
         speedup = "" if row["speedup"] is None else f"  (x{row['speedup']:.1f} vs {row['peer']})"
-        print(f"{row['name']:30s} {row['value']:10.1f} {row['unit']}{speedup}")
+        print(f"{row['name']:40s} {row['value']:10.1f} {row['unit']}{speedup}")
