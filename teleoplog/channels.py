@@ -7,10 +7,6 @@ looks channels up by name, never by a bare column index.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
-import numpy as np
-
 CARTESIAN_CHANNELS: tuple[str, ...] = (
     "com_x", "com_y", "waist_z",
     "r_hand_x", "r_hand_y", "r_hand_z",
@@ -37,12 +33,3 @@ HAND_CHANNELS: tuple[str, ...] = (
 def is_cartesian(channel: str) -> bool:
     """True for a channel in metres, False for a posture in radians."""
     return channel in CARTESIAN_CHANNELS
-
-
-def channel_indices(names: Sequence[str], wanted: Sequence[str]) -> np.ndarray:
-    """Column indices of ``wanted`` in ``names``; raises KeyError naming what is missing."""
-    position = {name: i for i, name in enumerate(names)}
-    missing = [w for w in wanted if w not in position]
-    if missing:
-        raise KeyError(f"channels not present: {', '.join(missing)}")
-    return np.array([position[w] for w in wanted], dtype=np.intp)

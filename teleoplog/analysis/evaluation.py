@@ -20,7 +20,7 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -521,14 +521,3 @@ def write_report(report: EvalReport, out_dir: Path) -> list[Path]:
         write_text_atomically(path, text)
         written.append(path)
     return written
-
-
-def with_delays(config: EvalConfig, forward_delay: str | None,
-                backward_delay_s: float | None) -> EvalConfig:
-    """The configuration with other Table S2 delays."""
-    replay = config.replay
-    if forward_delay is not None:
-        replay = replace(replay, forward_delay=forward_delay)
-    if backward_delay_s is not None:
-        replay = replace(replay, backward_delay_s=backward_delay_s)
-    return replace(config, replay=replay)

@@ -8,7 +8,7 @@ whole training set (every task). The point predicted h ahead is the last output.
 
 Choices the paper leaves open: a sequence of k scalars is fed to the LSTM and a linear
 layer maps its last hidden state to the k outputs; training windows start at the motions'
-10 Hz prediction times (as in the evaluation, :mod:`teleoplog.analysis.ahead`); with
+10 Hz prediction times (as in the evaluation: :mod:`teleoplog.analysis.grid`); with
 ``relative`` (default) the inputs and outputs are taken relative to the last input and
 divided by the spread of the h-ahead change (a translation-invariant forecaster, which
 helps a 10-unit network generalise across tasks), otherwise they are standardised by the
@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from teleoplog.analysis.ahead import history_windows, prediction_grid, sample_period_s, ticks
+from teleoplog.analysis.grid import history_windows, prediction_grid, sample_period_s, ticks
 from teleoplog.analysis.motions import EvalMotion
 from teleoplog.atomic import save_npz_atomically
 from teleoplog.errors import ConfigError, ModelError

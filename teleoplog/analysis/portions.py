@@ -22,11 +22,8 @@ import numpy as np
 
 from teleoplog.analysis.forecast import ProMPForecaster
 from teleoplog.analysis.motions import EvalMotion
+from teleoplog.analysis.tables import TABLE_S1_PORTIONS
 from teleoplog.timebase import NS_PER_S
-
-PORTIONS = ("no_obs", "recognition", "quarter", "half")
-PORTION_LABELS = {"no_obs": "no obs", "recognition": "recognition",
-                  "quarter": "1/4 motion", "half": "1/2 motion"}
 
 
 @dataclass(frozen=True)
@@ -51,7 +48,7 @@ def observed_span_s(portion: str, duration_s: float, recognition_window_s: float
 
 
 def portion_errors(motion: EvalMotion, forecaster: ProMPForecaster,
-                   portions: Sequence[str] = PORTIONS) -> list[PortionError]:
+                   portions: Sequence[str] = TABLE_S1_PORTIONS) -> list[PortionError]:
     """The Table S1 errors of one motion, one per portion.
 
     A motion of a task the model does not know has no ``no_obs`` entry (there is no right

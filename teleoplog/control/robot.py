@@ -9,6 +9,7 @@ the world's) and at the height that puts the soles at z = 0.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 
 import icub_models
@@ -35,6 +36,23 @@ REPORTED_FRAMES: tuple[str, ...] = ("root_link", "r_hand", "l_hand", "head", "l_
 def available_models() -> tuple[str, ...]:
     """Names of the robots icub-models ships (not all are whole humanoids)."""
     return tuple(sorted(icub_models.get_robot_names()))
+
+
+@functools.cache
+def urdf_effort_limits(name: str = DEFAULT_MODEL) -> dict[str, float]:
+    """The URDF's effort limit (N m) of each controlled joint, as pinocchio reads it
+    (``model.effortLimit``): the one source of the effort limits (the simulator's servos
+    take theirs from here)."""
+    if name not in available_models():
+        raise ConfigError(f"unknown robot model {name!r}")
+    try:
+        model = pin.buildModelFromUrdf(str(icub_models.get_model_file(name)))
+    except (RuntimeError, ValueError) as error:
+        raise ModelError(f"cannot load the URDF of {name}: {error}") from error
+    return {
+        joint: float(model.effortLimit[model.idx_vs[model.getJointId(joint)]])
+        for joint in CONTROLLED_JOINTS if model.existJointName(joint)
+    }
 
 
 class RobotModel:

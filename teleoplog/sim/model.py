@@ -27,13 +27,14 @@ import hashlib
 import json
 import os
 import re
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from teleoplog.atomic import write_bytes_atomically, write_text_atomically
+from teleoplog.control.robot import urdf_effort_limits
 from teleoplog.errors import ConfigError, ModelError
 from teleoplog.sim._mujoco import mujoco
 from teleoplog.sim.joints import CONTROLLED_JOINTS
@@ -300,7 +301,7 @@ def _add_servos(spec: mujoco.MjSpec, config: ModelConfig) -> None:
     missing = [name for name in CONTROLLED_JOINTS if name not in joints]
     if missing:
         raise ModelError(f"the URDF lacks controlled joints: {', '.join(missing)}")
-    urdf_effort = _urdf_effort_limits(config.model_name)
+    urdf_effort = urdf_effort_limits(config.model_name)
     for name in CONTROLLED_JOINTS:
         servo = config.servo(name)
         joints[name].armature = servo.armature
@@ -315,17 +316,6 @@ def _add_servos(spec: mujoco.MjSpec, config: ModelConfig) -> None:
         if effort is not None and effort < 1000.0:  # the URDF's 50000 means "unlimited"
             actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
             actuator.forcerange = [-effort, effort]
-
-
-@functools.cache
-def _urdf_effort_limits(model_name: str) -> dict[str, float]:
-    text = urdf_path(model_name).read_text()
-    limits: dict[str, float] = {}
-    for match in re.finditer(r'<joint name="([^"]+)" type="revolute">(.*?)</joint>', text, re.S):
-        effort = re.search(r'effort="([^"]+)"', match.group(2))
-        if effort:
-            limits[match.group(1)] = float(effort.group(1))
-    return limits
 
 
 def _sole_to_floor_offset(spec: mujoco.MjSpec) -> float:
@@ -412,13 +402,6 @@ def default_cache_dir() -> Path:
     return Path(base) / "teleoplog" / "sim"
 
 
-def _write_atomically(target: Path, data: bytes) -> None:
-    handle, temporary = tempfile.mkstemp(dir=target.parent, suffix=".tmp")
-    with os.fdopen(handle, "wb") as stream:
-        stream.write(data)
-    os.replace(temporary, target)
-
-
 def _load_or_compile(config: ModelConfig, cache_dir: Path | None) -> tuple[mujoco.MjModel, float]:
     """The compiled model, from ``cache_dir`` when a valid cached copy is there.
 
@@ -438,14 +421,12 @@ def _load_or_compile(config: ModelConfig, cache_dir: Path | None) -> tuple[mujoc
         except (ValueError, KeyError, OSError):
             pass  # a stale or broken cache entry: rebuild it
     model, floor_height = _compile(config)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, suffix=".mjb")
-    os.close(handle)
-    mujoco.mj_saveModel(model, temporary, None)
-    data = Path(temporary).read_bytes()
-    os.replace(temporary, path)
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    data = buffer.tobytes()
+    write_bytes_atomically(path, data)
     facts = {"sha256": hashlib.sha256(data).hexdigest(), "floor_height": floor_height}
-    _write_atomically(sidecar, json.dumps(facts).encode())
+    write_text_atomically(sidecar, json.dumps(facts))
     return model, floor_height
 
 

@@ -13,11 +13,10 @@ from teleoplog.analysis.ahead import (
     ahead_table,
     constant_velocity_points,
     delayed_points,
-    history_windows,
-    prediction_grid,
     s30_errors,
 )
 from teleoplog.analysis.forecast import ProMPForecaster
+from teleoplog.analysis.grid import history_windows, prediction_grid
 from teleoplog.analysis.motions import EvalMotion
 from teleoplog.errors import ConfigError
 

@@ -12,7 +12,8 @@ from teleoplog.analysis.motions import (
     load_test_motions,
     scenario_of,
 )
-from teleoplog.analysis.portions import PORTIONS, portion_errors
+from teleoplog.analysis.portions import portion_errors
+from teleoplog.analysis.tables import TABLE_S1_PORTIONS as PORTIONS
 from teleoplog.analysis.tables import format_table_s1, markdown_table_s1, table_s1
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig

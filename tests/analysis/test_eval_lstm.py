@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleoplog.analysis.ahead import history_windows, prediction_grid, s30_errors
+from teleoplog.analysis.ahead import s30_errors
+from teleoplog.analysis.grid import history_windows, prediction_grid
 from teleoplog.analysis.lstm import (
     LSTMBaseline,
     LSTMConfig,

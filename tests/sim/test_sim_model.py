@@ -107,3 +107,55 @@ def test_exported_mjcf_compiles(tmp_path):
     path = export_mjcf(tmp_path / "icub.xml")
     model = mujoco.MjModel.from_xml_path(str(path))
     assert model.nu == 32
+
+
+def test_effort_limits_are_the_urdfs_as_pinocchio_reads_them():
+    """One effort-limit source (pinocchio's ``model.effortLimit``): the URDF's attributes."""
+    import xml.etree.ElementTree as ElementTree
+
+    from teleoplog.control.robot import urdf_effort_limits
+    from teleoplog.sim.model import urdf_path
+
+    root = ElementTree.parse(urdf_path()).getroot()
+    urdf = {joint.get("name"): float(joint.find("limit").get("effort"))
+            for joint in root.iter("joint") if joint.get("type") == "revolute"}
+    limits = urdf_effort_limits()
+    assert set(limits) == set(CONTROLLED_JOINTS)
+    assert limits == {name: urdf[name] for name in CONTROLLED_JOINTS}
+    assert min(limits.values()) < 1000.0 < max(limits.values())  # physical and placeholder
+
+
+def test_servos_are_force_limited_by_the_physical_effort_limits():
+    from teleoplog.control.robot import urdf_effort_limits
+
+    model = load_robot_model().model
+    limits = urdf_effort_limits()
+    for name in CONTROLLED_JOINTS:
+        actuator = model.actuator(name)
+        if limits[name] < 1000.0:  # the URDF's 50000 means "unlimited"
+            assert actuator.forcelimited[0] == 1
+            np.testing.assert_array_equal(actuator.forcerange, [-limits[name], limits[name]])
+        else:
+            assert actuator.forcelimited[0] == 0
+
+
+def test_disk_cache_files_are_written_durably(tmp_path, monkeypatch):
+    """The cached model and its sidecar go through teleoplog.atomic (fsynced, renamed)."""
+    import os
+
+    import teleoplog.atomic
+
+    synced = []
+    real_fsync = os.fsync
+
+    def recording_fsync(handle):
+        synced.append(os.readlink(f"/proc/self/fd/{handle}"))
+        real_fsync(handle)
+
+    monkeypatch.setattr(teleoplog.atomic.os, "fsync", recording_fsync)
+    _load_or_compile(ModelConfig(timestep=0.0025), tmp_path)
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert [p.rsplit(".", 1)[1] for p in written] == ["json", "mjb"]  # no temporary left
+    assert any(s.endswith(".mjb.tmp") or ".mjb." in s for s in synced)
+    assert any(".json." in s for s in synced)
+    assert str(tmp_path) in synced  # the folder, for the renames
