@@ -12,13 +12,12 @@
 - optionally ``sweep``: the feedback error against the round-trip delay.
 
 Every table maps group (scenario by default) -> channel -> statistics; the
-:class:`EvalReport` renders them as JSON, text, Markdown or CSV, and figures go to PNG files.
+:class:`EvalReport` gives its JSON form, :mod:`teleoplog.analysis.render` shows it as text,
+Markdown or CSV (one renderer per format), and figures go to PNG files.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -26,9 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from teleoplog import __version__, strict_json
+from teleoplog import __version__
 from teleoplog.analysis.ahead import (
-    METHOD_LABELS,
     AheadConfig,
     AheadErrors,
     ahead_errors,
@@ -44,7 +42,7 @@ from teleoplog.analysis.feedback import (
 )
 from teleoplog.analysis.forecast import ProMPForecaster
 from teleoplog.analysis.lstm import LSTM_MISSING, LSTMConfig, torch_available, trained_lstm
-from teleoplog.analysis.motions import ALL, GROUPINGS, EvalMotion, load_test_motions
+from teleoplog.analysis.motions import GROUPINGS, EvalMotion, load_test_motions
 from teleoplog.analysis.plots import (
     MATPLOTLIB_MISSING,
     ahead_boxplot,
@@ -52,16 +50,7 @@ from teleoplog.analysis.plots import (
     sweep_plot,
 )
 from teleoplog.analysis.portions import portion_errors
-from teleoplog.analysis.tables import (
-    TABLE_S1_LABELS,
-    TABLE_S1_PORTIONS,
-    format_table_s1,
-    format_table_s2,
-    markdown_table_s1,
-    markdown_table_s2,
-    table_s1,
-)
-from teleoplog.atomic import write_text_atomically
+from teleoplog.analysis.tables import TABLE_S1_PORTIONS, table_s1
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp.model import ProMPModel
@@ -145,92 +134,6 @@ class EvalReport:
                             "sources": [str(m.source) for m in self.motions]},
                 "notes": self.notes, "figures": self.figures})
 
-    # ------------------------------------------------------------------ text
-    def format_text(self) -> str:
-        """Plain-text tables (Cartesian channels in cm, postures in rad)."""
-        out = []
-        for group, table in self.table_s1.items():
-            out.append(format_table_s1(table, f"Table S1 ({group}): prediction RMS after "
-                                              f"observing part of the motion"))
-            out.append(_recognition_line(self.recognition.get(group, {})))
-            out.append("")
-        for group, table in self.table_s2.items():
-            out.append(format_table_s2(table, f"Table S2 ({group}): feedback RMS against the "
-                                              f"non-delayed motion, {self._delay_label()}"))
-            out.append(replays_line(self.replays.get(group, {})))
-            out.append("")
-        for group, rows in self.ahead.items():
-            out.append(_format_ahead(group, rows))
-            out.append("")
-        if self.sweep:
-            out.append(_format_sweep(self.sweep))
-            out.append("")
-        out.extend(f"note: {n}" for n in self.notes)
-        out.extend(f"figure: {f}" for f in self.figures)
-        return "\n".join(out).rstrip() + "\n"
-
-    def format_markdown(self) -> str:
-        """The same tables in Markdown."""
-        out = []
-        for group, table in self.table_s1.items():
-            out += [f"### Table S1 ({group})", "", markdown_table_s1(table), "",
-                    _recognition_line(self.recognition.get(group, {})), ""]
-        for group, table in self.table_s2.items():
-            out += [f"### Table S2 ({group}), {self._delay_label()}", "",
-                    markdown_table_s2(table), "", replays_line(self.replays.get(group, {})),
-                    ""]
-        for group, rows in self.ahead.items():
-            out += [f"### Prediction ahead, Fig. S7/S8 ({group})", "", _markdown_ahead(rows),
-                    ""]
-        if self.sweep:
-            out += ["### Delay sweep", "", markdown_sweep(self.sweep), ""]
-        out += [f"- note: {n}" for n in self.notes]
-        out += [f"- figure: `{f}`" for f in self.figures]
-        return "\n".join(out).rstrip() + "\n"
-
-    def format_csv(self) -> str:
-        """One row per cell: table, group, channel, condition and the statistics."""
-        buffer = io.StringIO()
-        writer = csv.writer(buffer, lineterminator="\n")
-        columns = ["mean", "std", "median", "q1", "q3", "n"]
-        writer.writerow(["table", "group", "channel", "round_trip_s", "horizon", "condition",
-                         *columns, "p_value", "unit"])
-
-        def row(table, group, channel, round_trip, horizon, condition, stats, unit, p=None):
-            writer.writerow([table, group, channel, round_trip, horizon, condition,
-                             *[_csv_number(stats.get(c)) for c in columns], _csv_number(p),
-                             unit])
-
-        for group, table in self.table_s1.items():
-            for channel, cells in table.items():
-                for portion in TABLE_S1_PORTIONS:
-                    if portion in cells:
-                        row("s1", group, channel, "", "", portion, cells[portion],
-                            cells["unit"])
-        for group, table in self.table_s2.items():
-            for channel, cells in table.items():
-                for key in ("compensation", "no_compensation"):
-                    row("s2", group, channel, "", "", key, cells[key], cells["unit"])
-        for group, rows in self.ahead.items():
-            for channel, horizons in rows.items():
-                for horizon, cell in horizons.items():
-                    for method, stats in cell["methods"].items():
-                        row("ahead", group, channel, "", horizon, method, stats, cell["unit"])
-                    for test in cell["mann_whitney"]:
-                        row("ahead_test", group, channel, "", horizon,
-                            f"{test['a']}|{test['b']}", {}, "", test["p_value"])
-        for sweep_row in self.sweep:
-            for channel, cells in sweep_row["channels"].items():
-                for key in ("compensation", "no_compensation"):
-                    row("sweep", ALL, channel, sweep_row["round_trip_s"], "", key, cells[key],
-                        cells["unit"])
-        return buffer.getvalue()
-
-    def _delay_label(self) -> str:
-        replay = self.config.get("eval", {}).get("replay", {})
-        forward = replay.get("delays_from") or replay.get("forward_delay")
-        return f"forward delay {forward}, backward {replay.get('backward_delay_s')} s"
-
 
 def _finite(value: Any) -> Any:
     """The same data with every NaN or infinity replaced by None (valid JSON)."""
@@ -243,123 +146,6 @@ def _finite(value: Any) -> Any:
     if isinstance(value, np.generic):
         return _finite(value.item())
     return value
-
-
-def _csv_number(value: Any) -> str:
-    return "" if value is None else f"{value:.6g}" if isinstance(value, float) else str(value)
-
-
-def _recognition_line(accuracy: dict[str, Any]) -> str:
-    if not accuracy:
-        return ""
-    parts = [f"{TABLE_S1_LABELS[p]} {a['correct']}/{a['n']}" for p, a in accuracy.items()]
-    return "task recognised correctly: " + ", ".join(parts)
-
-
-def replays_line(replays: dict[str, Any]) -> str:
-    if not replays:
-        return ""
-    shares = ", ".join(f"{mode} {100 * share:.0f}%"
-                       for mode, share in replays["mode_share"].items())
-    return (f"compensated replays: ticks by predictor mode {shares}; main task right in "
-            f"{replays['task_correct']}/{replays['n']}")
-
-
-def _cm(stats: dict[str, Any], key: str, unit: str) -> str:
-    value = stats.get(key)
-    if value is None:
-        return "-"
-    return f"{value * 100:.2f}" if unit == "m" else f"{value:.3f}"
-
-
-def _format_ahead(group: str, rows: dict[str, Any]) -> str:
-    lines = []
-    first = next(iter(rows.values()))
-    for horizon in first:
-        methods = list(first[horizon]["methods"])
-        unit = first[horizon]["unit"]
-        shown = "cm" if unit == "m" else "rad"
-        lines.append(f"Fig. S7/S8 ({group}): S30 error of the point predicted {horizon} "
-                     f"ahead, median [q1, q3] ({shown})")
-        lines.append(f"{'channel':<12}" + "".join(f"{METHOD_LABELS[m]:>24}" for m in methods))
-        for channel, cells in rows.items():
-            cell = cells[horizon]
-            texts = [f"{_cm(cell['methods'][m], 'median', cell['unit'])} "
-                     f"[{_cm(cell['methods'][m], 'q1', cell['unit'])}, "
-                     f"{_cm(cell['methods'][m], 'q3', cell['unit'])}]" for m in methods]
-            lines.append(f"{channel:<12}" + "".join(f"{t:>24}" for t in texts))
-        lines.append(_mann_whitney_line(rows, horizon))
-    return "\n".join(lines)
-
-
-def _mann_whitney_line(rows: dict[str, Any], horizon: str) -> str:
-    """The Mann-Whitney U tests of a horizon on the pooled channels, in one line."""
-    pooled = list(rows)[-1]
-    return f"Mann-Whitney U ({pooled}, two-sided): " + "; ".join(
-        f"{METHOD_LABELS[t['a']]} vs {METHOD_LABELS[t['b']]} p = {_p(t['p_value'])}"
-        + (f" (lower: {METHOD_LABELS[t['better']]})" if t.get("better") in METHOD_LABELS
-           else "")
-        for t in rows[pooled][horizon]["mann_whitney"])
-
-
-def _p(value: float | None) -> str:
-    return "-" if value is None else f"{value:.2g}"
-
-
-def _markdown_ahead(rows: dict[str, Any]) -> str:
-    lines = []
-    first = next(iter(rows.values()))
-    for horizon in first:
-        methods = list(first[horizon]["methods"])
-        lines += [f"Point predicted {horizon} ahead: S30 error, median [q1, q3] "
-                  f"({'cm' if first[horizon]['unit'] == 'm' else 'rad'})", "",
-                  "| channel | " + " | ".join(METHOD_LABELS[m] for m in methods) + " |",
-                  "|---|" + "---|" * len(methods)]
-        for channel, cells in rows.items():
-            cell = cells[horizon]
-            lines.append(f"| {channel} | " + " | ".join(
-                f"{_cm(cell['methods'][m], 'median', cell['unit'])} "
-                f"[{_cm(cell['methods'][m], 'q1', cell['unit'])}, "
-                f"{_cm(cell['methods'][m], 'q3', cell['unit'])}]" for m in methods) + " |")
-        lines += ["", _mann_whitney_line(rows, horizon), ""]
-    return "\n".join(lines).rstrip()
-
-
-def _sweep_cells(row: dict[str, Any]) -> list[str]:
-    cells = []
-    for name, scale, digits in (("hands", 100.0, 2), ("postures", 1.0, 3)):
-        if name not in row:
-            cells += ["-", "-", "-"]
-            continue
-        part = row[name]
-        for key in ("compensation", "no_compensation"):
-            stats = part[key]
-            cells.append("-" if stats["mean"] is None else
-                         f"{stats['mean'] * scale:.{digits}f}±{stats['std'] * scale:.{digits}f}")
-        cells.append("-" if part["ratio"] is None else f"{part['ratio']:.2f}")
-    return cells
-
-
-def _format_sweep(rows: Sequence[dict[str, Any]]) -> str:
-    lines = [f"Delay sweep ({rows[0]['n_motions']} motions): feedback RMS, hands (cm) and "
-             f"postures (rad), compensated vs delayed",
-             f"{'round trip':>10} {'hands comp':>13} {'hands delayed':>14} {'ratio':>6} "
-             f"{'post. comp':>13} {'post. delayed':>14} {'ratio':>6}"]
-    for row in rows:
-        c = _sweep_cells(row)
-        lines.append(f"{row['round_trip_s']:>9.2f}s {c[0]:>13} {c[1]:>14} {c[2]:>6} "
-                     f"{c[3]:>13} {c[4]:>14} {c[5]:>6}")
-    return "\n".join(lines)
-
-
-def markdown_sweep(rows: Sequence[dict[str, Any]]) -> str:
-    lines = [f"{rows[0]['n_motions']} motions; hands in cm, postures in rad.", "",
-             "| round trip (s) | hands, compensated | hands, delayed | ratio | "
-             "postures, compensated | postures, delayed | ratio |",
-             "|---|---|---|---|---|---|---|"]
-    for row in rows:
-        lines.append(f"| {row['round_trip_s']:.2f} | " + " | ".join(_sweep_cells(row)) + " |")
-    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------------- the run
@@ -506,18 +292,4 @@ def write_figures(report: EvalReport, out_dir: Path) -> list[str]:
         written.append(str(sweep_plot(report.sweep, out_dir / "sweep.png",
                                       "Feedback error against the round-trip delay")))
     report.figures.extend(written)
-    return written
-
-
-def write_report(report: EvalReport, out_dir: Path) -> list[Path]:
-    """report.json, report.md and report.csv under ``out_dir`` (each written atomically)."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, text in (("report.json", strict_json.dumps(report.to_json(), indent=1) + "\n"),
-                       ("report.md", report.format_markdown()),
-                       ("report.csv", report.format_csv())):
-        path = out_dir / name
-        write_text_atomically(path, text)
-        written.append(path)
     return written

@@ -17,7 +17,8 @@ from teleoplog_cli.main import cli
 @pytest.fixture(scope="module")
 def evaluated(trained_models, sample_logs, tmp_path_factory):
     out = tmp_path_factory.mktemp("eval_out")
-    lstm = (["--lstm-epochs", "2", "--lstm-seeds", "1"] if torch_available() else ["--no-lstm"])
+    # Without PyTorch the LSTM is asked for all the same: the report must say it was skipped.
+    lstm = ["--lstm-epochs", "2", "--lstm-seeds", "1"]
     args = ["eval", str(sample_logs / "multiple-tasks" / "test"),
             "--model", str(trained_models["multiple-tasks"]),
             "--train", str(sample_logs / "multiple-tasks" / "train"),

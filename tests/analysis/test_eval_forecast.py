@@ -13,8 +13,10 @@ from teleoplog.analysis.motions import (
     scenario_of,
 )
 from teleoplog.analysis.portions import portion_errors
+from teleoplog.analysis.render.markdown import markdown_table_s1
+from teleoplog.analysis.render.text import format_table_s1
 from teleoplog.analysis.tables import TABLE_S1_PORTIONS as PORTIONS
-from teleoplog.analysis.tables import format_table_s1, markdown_table_s1, table_s1
+from teleoplog.analysis.tables import table_s1
 from teleoplog.errors import ConfigError
 from teleoplog.predictors import PredictorConfig
 from teleoplog.promp.model import ProMPModel

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 
-from teleoplog import strict_json
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
 from teleoplog_cli.progress import new_bar
 
@@ -60,9 +59,10 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     (point predicted 1 s / 2 s ahead: ProMP, LSTM, constant velocity, delayed) and an
     optional delay sweep."""
     from teleoplog.analysis.ahead import AheadConfig
-    from teleoplog.analysis.evaluation import PARTS, EvalConfig, run_evaluation, write_report
+    from teleoplog.analysis.evaluation import PARTS, EvalConfig, run_evaluation
     from teleoplog.analysis.feedback import parse_sweep
     from teleoplog.analysis.lstm import LSTMConfig
+    from teleoplog.analysis.render import RENDERERS, write_report
     from teleoplog.errors import ConfigError
     from teleoplog.replay.config import ReplayConfig
 
@@ -85,14 +85,7 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     if out is not None:
         for path in write_report(report, out):
             progress.echo(f"wrote {path}")
-    if fmt == "json":
-        click.echo(strict_json.dumps(report.to_json(), indent=1))
-    elif fmt == "markdown":
-        click.echo(report.format_markdown(), nl=False)
-    elif fmt == "csv":
-        click.echo(report.format_csv(), nl=False)
-    else:
-        click.echo(report.format_text(), nl=False)
+    click.echo(RENDERERS[fmt or "text"](report), nl=fmt == "json")
 
 
 class _Progress:

@@ -158,7 +158,7 @@ def batch_replay(ctx: click.Context, paths: tuple[Path, ...], out: Path, workers
 def demo(out: Path, workers: int, seed: int) -> None:
     """Train on the sample logs, replay the test motions at 1.5 s round trip with and
     without compensation, and print a Table S2-like summary."""
-    from teleoplog.analysis.tables import format_table_s2
+    from teleoplog.analysis.render.text import format_table_s2
     from teleoplog.demo import run_demo
 
     bar_holder: dict = {}
