@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from teleoplog.atomic import write_bytes_atomically, write_text_atomically
+from teleoplog.control.robot import urdf_effort_limits
 from teleoplog.errors import ConfigError, ModelError
 from teleoplog.sim._mujoco import mujoco
 from teleoplog.sim.joints import CONTROLLED_JOINTS
@@ -300,7 +301,7 @@ def _add_servos(spec: mujoco.MjSpec, config: ModelConfig) -> None:
     missing = [name for name in CONTROLLED_JOINTS if name not in joints]
     if missing:
         raise ModelError(f"the URDF lacks controlled joints: {', '.join(missing)}")
-    urdf_effort = _urdf_effort_limits(config.model_name)
+    urdf_effort = urdf_effort_limits(config.model_name)
     for name in CONTROLLED_JOINTS:
         servo = config.servo(name)
         joints[name].armature = servo.armature
@@ -315,17 +316,6 @@ def _add_servos(spec: mujoco.MjSpec, config: ModelConfig) -> None:
         if effort is not None and effort < 1000.0:  # the URDF's 50000 means "unlimited"
             actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
             actuator.forcerange = [-effort, effort]
-
-
-@functools.cache
-def _urdf_effort_limits(model_name: str) -> dict[str, float]:
-    text = urdf_path(model_name).read_text()
-    limits: dict[str, float] = {}
-    for match in re.finditer(r'<joint name="([^"]+)" type="revolute">(.*?)</joint>', text, re.S):
-        effort = re.search(r'effort="([^"]+)"', match.group(2))
-        if effort:
-            limits[match.group(1)] = float(effort.group(1))
-    return limits
 
 
 def _sole_to_floor_offset(spec: mujoco.MjSpec) -> float:

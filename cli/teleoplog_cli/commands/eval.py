@@ -61,11 +61,11 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     part of a motion), Table S2 (feedback error with and without compensation), Fig. S7/S8
     (point predicted 1 s / 2 s ahead: ProMP, LSTM, constant velocity, delayed) and an
     optional delay sweep."""
-    from teleoplog import strict_json
     from teleoplog.analysis.ahead import AheadConfig
-    from teleoplog.analysis.evaluation import PARTS, EvalConfig, run_evaluation, write_report
+    from teleoplog.analysis.evaluation import PARTS, EvalConfig, run_evaluation
     from teleoplog.analysis.feedback import parse_sweep
     from teleoplog.analysis.lstm import LSTMConfig
+    from teleoplog.analysis.render import RENDERERS, write_report
     from teleoplog.errors import ConfigError
     from teleoplog.replay.config import ReplayConfig
 
@@ -91,14 +91,7 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
     if out is not None:
         for path in write_report(report, out):
             progress.echo(f"wrote {path}")
-    if fmt == "json":
-        click.echo(strict_json.dumps(report.to_json(), indent=1))
-    elif fmt == "markdown":
-        click.echo(report.format_markdown(), nl=False)
-    elif fmt == "csv":
-        click.echo(report.format_csv(), nl=False)
-    else:
-        click.echo(report.format_text(), nl=False)
+    click.echo(RENDERERS[fmt or "text"](report), nl=fmt == "json")
 
 
 @click.command("results")
