@@ -19,6 +19,11 @@ PAPER_FORWARD_DELAY = "paper:tau_fd=0.75"
 """Table S2 / S6: tau_f = 750 ms + N(0, 2/15 x 750 ms = 100 ms)."""
 PAPER_BACKWARD_DELAY_S = 0.75
 """Table S2 / S9: the backward delay equals the deterministic forward delay."""
+DEFAULT_REFERENCE_LOWPASS_S = 0.2
+"""The robot side's reference low-pass time constant by default (a deviation from the
+paper, which has none: 0 restores it). Without it the simulated iCub falls on 9 of the 12
+leave-one-out replays of the Xsens recordings at the paper's delays (docs/simulation.md,
+"The default reference low-pass")."""
 
 
 @dataclass(frozen=True)
@@ -43,9 +48,12 @@ class ReplayConfig:
     """With the IK, also drive the robot side with the operator's stream and no network
     (Table S2's non-delayed trajectory, ``/robot/undelayed``; one more IK step per tick).
     Without it, ``feedback_rms`` is against the operator's stream."""
-    reference_lowpass_s: float = 0.0
+    reference_lowpass_s: float | None = None
     """> 0: the robot side's references pass a first-order low-pass of this time constant
-    (the replay's and the non-delayed pass's alike; 0: none, as in the paper)."""
+    (the replay's and the non-delayed pass's alike; 0: none, as in the paper). None (the
+    default) is DEFAULT_REFERENCE_LOWPASS_S with the IK and 0 without it (no robot
+    dynamics to spare: the reference is achieved exactly); it is resolved on creation, so
+    ``to_dict`` holds the value used."""
     controller_rate_hz: float = 50.0
     """The compensation sends references to the controller at 50 Hz (Appendix III-A)."""
     tick_rate_hz: float = 100.0
@@ -64,6 +72,9 @@ class ReplayConfig:
                               f"(choose from {', '.join(ROBOT_SIDES)})")
         if self.robot_side == "simulated" and not self.ik:
             raise ConfigError("the simulated robot side needs the IK (drop --no-ik)")
+        if self.reference_lowpass_s is None:
+            object.__setattr__(self, "reference_lowpass_s",
+                               DEFAULT_REFERENCE_LOWPASS_S if self.ik else 0.0)
         for name in ("backward_delay_s", "jitter_buffer_s", "tail_s", "reference_lowpass_s"):
             value = getattr(self, name)
             if not (value >= 0 and value < 3600):

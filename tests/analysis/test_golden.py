@@ -14,11 +14,24 @@ from teleoplog_cli.main import cli
 GOLDEN = Path(__file__).resolve().parents[2] / "sample_logs" / "golden" / "manifest.json"
 
 
+EXPECTED_TO_CHANGE = {"bottle_promp_ik"}
+"""Cases whose golden output changes with a behaviour change not yet regenerated (issue
+20: the IK robot side's references are low-passed by default, 0.2 s). The lead
+regenerates the goldens (`teleoplog golden update`) and then empties this set; until
+then these cases must differ (so the set cannot outlive the regeneration) and the others
+must match."""
+
+
 def test_committed_goldens_match_a_fresh_replay():
     reports = check_goldens(GOLDEN)
-    assert len(reports) == len(GoldenManifest.load(GOLDEN).cases) >= 3
-    failing = [r.format() for r in reports if not r.ok]
+    cases = GoldenManifest.load(GOLDEN).cases
+    assert len(reports) == len(cases) >= 3
+    failing = [r.format() for case, r in zip(cases, reports, strict=True)
+               if not r.ok and case.name not in EXPECTED_TO_CHANGE]
     assert not failing, "\n".join(failing)
+    unchanged = [case.name for case, r in zip(cases, reports, strict=True)
+                 if r.ok and case.name in EXPECTED_TO_CHANGE]
+    assert not unchanged, f"regenerated? drop {unchanged} from EXPECTED_TO_CHANGE"
 
 
 def _copy_with(tmp_path: Path, change_case) -> Path:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from teleoplog.analysis.metrics import rms_by_channel
 from teleoplog.channels import HAND_CHANNELS, REFERENCE_CHANNELS
 from teleoplog.errors import ConfigError, LogFormatError, ModelError
 from teleoplog.log import LogReader, LogWriter
@@ -63,10 +64,12 @@ def test_compensation_beats_the_delayed_robot(compensated, sample_model, test_lo
 
 def test_the_non_delayed_trajectory_is_the_robot_driven_without_network(compensated, test_log):
     out, result, summary = compensated
-    from teleoplog.replay.robot_side import KinematicRobot
+    from teleoplog.replay.robot_side import make_robot_side
 
     # The sample log is on the 100 Hz tick grid: one IK step per operator sample.
-    robot = KinematicRobot(result.channels, ReplayConfig().robot_model)
+    config = ReplayConfig()
+    robot = make_robot_side("kinematic", True, result.channels, config.robot_model,
+                            reference_lowpass_s=config.reference_lowpass_s)
     robot.reset(result.ideal.values[0])
     direct = np.array([robot.step(row, 0.01).achieved for row in result.ideal.values])
     assert np.array_equal(result.undelayed_ns, result.ideal.stamps_ns)
@@ -74,9 +77,17 @@ def test_the_non_delayed_trajectory_is_the_robot_driven_without_network(compensa
     written = LogReader(out).columns(tp.ROBOT_UNDELAYED)
     assert np.array_equal(written.stamps_ns, result.ideal.stamps_ns)
     assert np.allclose(written.values, result.undelayed)
-    # The IK follows the hands to millimetres without delay, the weak postures less well.
-    own = summary["undelayed_rms"]
+    # The IK follows the hands to millimetres without delay (and without the reference
+    # low-pass, which makes the robot lag by its time constant), the weak postures less well.
+    unfiltered = make_robot_side("kinematic", True, result.channels, config.robot_model,
+                                 reference_lowpass_s=0.0)
+    unfiltered.reset(result.ideal.values[0])
+    own = rms_by_channel(np.sqrt(np.mean(
+        (np.array([unfiltered.step(row, 0.01).achieved for row in result.ideal.values])
+         - result.ideal.values) ** 2, axis=0)), result.channels)
     assert max(own[c] for c in HAND_CHANNELS) < 0.005
+    lagging = summary["undelayed_rms"]
+    assert max(lagging[c] for c in HAND_CHANNELS) > max(own[c] for c in HAND_CHANNELS)
     assert summary["feedback_rms"] != summary["feedback_rms_vs_operator"]
 
 
@@ -332,17 +343,17 @@ def test_reference_lowpass_filters_what_the_robot_side_gets(test_log):
         expected[k] = filtered
     np.testing.assert_allclose(achieved, expected, rtol=0, atol=1e-12)
     assert np.abs(achieved - reference).max() > 1e-3  # it does filter
-    unfiltered, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed",
-                                                                  ik=False))
+    unfiltered, _ = replay_log(test_log, None, None, ReplayConfig(
+        predictor="delayed", ik=False, reference_lowpass_s=0.0))
     np.testing.assert_array_equal(unfiltered.ticks.achieved, unfiltered.ticks.reference)
 
 
 def test_the_non_delayed_pass_goes_through_the_same_lowpass(test_log):
     """Table S2's non-delayed trajectory is the same robot side without the network: with
     --reference-lowpass its references are low-passed too (and cached apart)."""
-    plain, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed"))
-    smooth, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed",
-                                                              reference_lowpass_s=0.2))
+    plain, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed",
+                                                             reference_lowpass_s=0.0))
+    smooth, _ = replay_log(test_log, None, None, ReplayConfig(predictor="delayed"))
     assert plain.undelayed is not None and smooth.undelayed is not None
     lag = np.abs(smooth.undelayed - plain.undelayed).max(axis=0)
     assert lag.max() > 1e-3  # the filtered robot lags the unfiltered one

@@ -10,7 +10,13 @@ import click
 from teleoplog import strict_json
 from teleoplog.batch import check_workers
 from teleoplog.replay.api import fall_warning, load_model, replay_job, replay_log
-from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
+from teleoplog.replay.config import (
+    DEFAULT_REFERENCE_LOWPASS_S,
+    PAPER_FORWARD_DELAY,
+    PREDICTORS,
+    ROBOT_SIDES,
+    ReplayConfig,
+)
 from teleoplog_cli.commands.batch import batch, batch_options, run_batch
 from teleoplog_cli.options import apply_options, output_file
 from teleoplog_cli.progress import new_bar, progress_bar
@@ -52,11 +58,13 @@ def replay_options(function):
                           "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
-        click.option("--reference-lowpass", "reference_lowpass_s", type=float, default=0.0,
-                     show_default=True,
+        click.option("--reference-lowpass", "reference_lowpass_s", type=float,
+                     default=None, show_default=f"{DEFAULT_REFERENCE_LOWPASS_S} with the IK, "
+                                                 "0 with --no-ik",
                      help="Low-pass the robot side's references with this time constant "
-                          "(s): smooths the staircase a jittery network makes, which a "
-                          "simulated robot cannot follow (docs/simulation.md); 0: none."),
+                          "(s): smooths the staircase a jittery network makes and the "
+                          "compensation's catch-up, which a simulated robot cannot follow "
+                          "(docs/simulation.md); 0: none, as in the paper."),
         click.option("--seed", type=int, default=0, show_default=True),
     ]
     return apply_options(function, options)
