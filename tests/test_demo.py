@@ -31,11 +31,14 @@ def test_demo_trains_replays_and_summarises(tmp_path):
     assert all(ratio <= 0.3 for ratio in hands.values()), hands
     worse = {c: round(row["ratio"], 3) for c, row in table.items() if not row["ratio"] < 1.0}
     assert not worse, f"compensation is not better on {worse}"
-    # Against the operator's own stream the IK's own error is counted too; the hands,
-    # which the IK follows to a millimetre, keep the same ratio.
+    # Against the operator's own stream the robot's own error is counted too: the IK
+    # follows the hands to a millimetre, but the reference low-pass (0.2 s by default,
+    # docs/simulation.md) makes the robot lag, which compensation cannot remove: the
+    # hands' ratios are higher, by less than 0.1.
     vs_operator = json.loads((out / "table_s2_vs_operator.json").read_text())
     for channel in HAND_CHANNELS:
-        assert abs(vs_operator[channel]["ratio"] - table[channel]["ratio"]) < 0.05
+        assert table[channel]["ratio"] <= vs_operator[channel]["ratio"] \
+            < table[channel]["ratio"] + 0.1
     assert len(list((out / "compensated").rglob("*.mcap"))) == 41
     assert len(list((out / "delayed").rglob("*.mcap"))) == 41
     assert RrdReader(out / "demo.rrd").recordings()

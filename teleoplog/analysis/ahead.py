@@ -27,7 +27,7 @@ import numpy as np
 
 from teleoplog.analysis.forecast import ProMPForecaster
 from teleoplog.analysis.motions import ALL, EvalMotion
-from teleoplog.analysis.statistics import pairwise_mann_whitney, summary
+from teleoplog.analysis.statistics import pairwise_mann_whitney, pairwise_wilcoxon, summary
 from teleoplog.channels import HAND_CHANNELS, is_cartesian
 from teleoplog.errors import ConfigError
 
@@ -189,6 +189,23 @@ class AheadErrors:
             values = values[:, :, channel]
         return values.ravel()
 
+    def paired_samples(self, method: str, channel: int | None,
+                       motions: Sequence[int] | None = None) -> np.ndarray:
+        """The errors of a method, one per (motion, channel) in a fixed order, for paired
+        tests: the LSTM's seeds are averaged per motion (one value per trajectory, like
+        every other method), so its seeds are not counted as more trajectories."""
+        values = self.errors[method]
+        if values.ndim == 3:
+            finite = np.isfinite(values)
+            counts = finite.sum(axis=0)
+            totals = np.where(finite, values, 0.0).sum(axis=0)
+            values = np.where(counts > 0, totals / np.maximum(counts, 1), np.nan)
+        if motions is not None:
+            values = values[list(motions)]
+        if channel is not None:
+            values = values[:, channel]
+        return values.ravel()
+
 
 def ahead_errors(motions: Sequence[EvalMotion], forecaster: ProMPForecaster,
                  config: AheadConfig, grouping: str = "scenario",
@@ -240,8 +257,11 @@ def ahead_errors(motions: Sequence[EvalMotion], forecaster: ProMPForecaster,
 
 
 def ahead_table(results: Sequence[AheadErrors]) -> dict[str, dict[str, Any]]:
-    """scenario -> channel (and ``hands``, pooled) -> horizon -> methods' statistics and
-    the pairwise Mann-Whitney U tests (p-values), as Fig. S7/S8."""
+    """scenario -> channel (and ``hands``, pooled) -> horizon -> methods' statistics, the
+    pairwise Mann-Whitney U tests (``mann_whitney``: the paper's, samples taken as
+    independent, every LSTM seed a sample) and the pairwise Wilcoxon signed-rank tests
+    (``wilcoxon``: paired by trajectory and coordinate, the LSTM's seeds averaged per
+    trajectory), as Fig. S7/S8."""
     if not results:
         return {}
     groups: dict[str, list[int]] = {}
@@ -262,9 +282,11 @@ def ahead_table(results: Sequence[AheadErrors]) -> dict[str, dict[str, Any]]:
             for result in results:
                 methods = [m for m in METHODS if m in result.errors]
                 samples = {m: result.samples(m, channel, motions) for m in methods}
+                paired = {m: result.paired_samples(m, channel, motions) for m in methods}
                 cell[horizon_key(result.horizon_s)] = {
                     "methods": {m: summary(v) for m, v in samples.items()},
                     "mann_whitney": pairwise_mann_whitney(samples),
+                    "wilcoxon": pairwise_wilcoxon(paired),
                     "unit": unit}
             rows[label] = cell
         table[name] = rows

@@ -219,6 +219,10 @@ class EvalReport:
                     for test in cell["mann_whitney"]:
                         row("ahead_test", group, channel, "", horizon,
                             f"{test['a']}|{test['b']}", {}, "", test["p_value"])
+                    for test in cell.get("wilcoxon", []):
+                        row("ahead_paired_test", group, channel, "", horizon,
+                            f"{test['a']}|{test['b']}", {"n": test["n"]}, "",
+                            test["p_value"])
         for sweep_row in self.sweep:
             for channel, cells in sweep_row["channels"].items():
                 for key in ("compensation", "no_compensation"):
@@ -289,6 +293,7 @@ def _format_ahead(group: str, rows: dict[str, Any]) -> str:
                      f"{_cm(cell['methods'][m], 'q3', cell['unit'])}]" for m in methods]
             lines.append(f"{channel:<12}" + "".join(f"{t:>24}" for t in texts))
         lines.append(_mann_whitney_line(rows, horizon))
+        lines.append(_wilcoxon_line(rows, horizon))
     return "\n".join(lines)
 
 
@@ -300,6 +305,21 @@ def _mann_whitney_line(rows: dict[str, Any], horizon: str) -> str:
         + (f" (lower: {METHOD_LABELS[t['better']]})" if t.get("better") in METHOD_LABELS
            else "")
         for t in rows[pooled][horizon]["mann_whitney"])
+
+
+def _wilcoxon_line(rows: dict[str, Any], horizon: str) -> str:
+    """The paired Wilcoxon signed-rank tests of a horizon on the pooled channels."""
+    pooled = list(rows)[-1]
+    tests = rows[pooled][horizon].get("wilcoxon")
+    if not tests:
+        return ""
+    return (f"Wilcoxon signed-rank ({pooled}, two-sided, paired by trajectory and "
+            "coordinate, LSTM seeds averaged): " + "; ".join(
+                f"{METHOD_LABELS[t['a']]} vs {METHOD_LABELS[t['b']]} p = {_p(t['p_value'])}"
+                f" (n = {t['n']})"
+                + (f" (lower: {METHOD_LABELS[t['better']]})" if t.get("better") in METHOD_LABELS
+                   else "")
+                for t in tests))
 
 
 def _p(value: float | None) -> str:
@@ -321,7 +341,7 @@ def _markdown_ahead(rows: dict[str, Any]) -> str:
                 f"{_cm(cell['methods'][m], 'median', cell['unit'])} "
                 f"[{_cm(cell['methods'][m], 'q1', cell['unit'])}, "
                 f"{_cm(cell['methods'][m], 'q3', cell['unit'])}]" for m in methods) + " |")
-        lines += ["", _mann_whitney_line(rows, horizon), ""]
+        lines += ["", _mann_whitney_line(rows, horizon), "", _wilcoxon_line(rows, horizon), ""]
     return "\n".join(lines).rstrip()
 
 

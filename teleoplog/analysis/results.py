@@ -279,8 +279,12 @@ def _ahead_line(report: EvalReport) -> list[str]:
                             if s["median"] is not None)
         tests = "; ".join(f"{t['a']} vs {t['b']}: p = {t['p_value']:.1e}"
                           for t in cell["mann_whitney"] if t["p_value"] is not None)
+        paired = "; ".join(f"{t['a']} vs {t['b']}: p = {t['p_value']:.1e}"
+                           for t in cell.get("wilcoxon", []) if t["p_value"] is not None)
         lines.append(f"- {horizon} ahead, all hand coordinates pooled: medians {medians}. "
-                     f"Mann-Whitney (two-sided): {tests}.")
+                     f"Mann-Whitney (two-sided, the paper's; samples as independent): {tests}."
+                     + (f" Wilcoxon signed-rank (two-sided, paired by trajectory, LSTM seeds "
+                        f"averaged): {paired}." if paired else ""))
     return lines
 
 
