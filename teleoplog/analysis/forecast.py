@@ -13,6 +13,9 @@ classes and the predictor's settings (:class:`teleoplog.predictors.PredictorConf
    :class:`teleoplog.promp.conditioning.ChannelwisePosterior` or ``JointPosterior``);
 4. read the posterior mean at the query times (S24-S26 with v = alpha t / T_k clamped to
    [0, 1]).
+
+Steps 2-4 are the online predictor's own functions (:mod:`teleoplog.promp.task_posterior`),
+not a copy: the evaluated ProMP is the one that runs.
 """
 
 from __future__ import annotations
@@ -27,11 +30,11 @@ from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import TaskBank
 from teleoplog.promp.task_model import TaskModel
-from teleoplog.promp.time_modulation import (
-    continuous_alpha,
-    covariance_factors,
-    discrete_alpha,
-    likelihood_alpha,
+from teleoplog.promp.task_posterior import (
+    condition_task,
+    estimate_task_alpha,
+    motion_phases,
+    task_covariance_factors,
 )
 from teleoplog.promp.units import cartesian_mask
 
@@ -80,27 +83,19 @@ class ProMPForecaster:
         return int(np.argmin(self.distances(t_s, y)))
 
     def estimate_alpha(self, task_index: int, t_s: np.ndarray, y: np.ndarray) -> float:
-        """alpha_hat by the predictor's ``alpha_mode`` (S18 or its variants)."""
+        """alpha_hat by the predictor's ``alpha_mode`` (S18 or its variants), by the
+        predictor's own code (:func:`teleoplog.promp.task_posterior.estimate_task_alpha`)."""
         task = self.model.tasks[task_index]
-        t_s = np.asarray(t_s, dtype=np.float64)
-        mode = self.config.alpha_mode
-        if mode == "likelihood":
+        factors = None
+        if self.config.alpha_mode == "likelihood":
             factors = self._factors.get(task_index)
             if factors is None:
-                factors = self._factors[task_index] = covariance_factors(task.weight_cov)
-            return likelihood_alpha(task.alphas, t_s, y, task.weight_mean, factors,
-                                    task.mean_duration_s, self.model.basis, self.noise_var)
-        if mode == "continuous":
-            return continuous_alpha(task.alphas, t_s, y, task.weight_mean,
-                                    task.mean_duration_s, self.model.basis,
-                                    self.bank.inv_scales)
-        return discrete_alpha(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
-                              self.model.basis, self.bank.inv_scales)
+                factors = self._factors[task_index] = task_covariance_factors(task)
+        return estimate_task_alpha(task, self.config.alpha_mode, t_s, y, self.model.basis,
+                                   self.bank.inv_scales, self.noise_var, factors)
 
     def _phi(self, task: TaskModel, alpha: float, t_s: np.ndarray) -> np.ndarray:
-        phases = np.clip(alpha * np.asarray(t_s, dtype=np.float64) / task.mean_duration_s,
-                         0.0, 1.0)
-        return self.model.basis(phases)
+        return self.model.basis(motion_phases(alpha, t_s, task.mean_duration_s))
 
     def prior(self, task_index: int, query_s: np.ndarray, alpha: float = 1.0) -> np.ndarray:
         """The task's prior mean at the query times [n, C] (no observation)."""
@@ -109,14 +104,10 @@ class ProMPForecaster:
 
     def condition(self, task_index: int, alpha: float, t_s: np.ndarray,
                   y: np.ndarray) -> ChannelwisePosterior | JointPosterior:
-        """The task's ProMPs conditioned on the observations (S19-S22)."""
-        task = self.model.tasks[task_index]
-        if self.config.joint_covariance:
-            posterior = JointPosterior(task.weight_mean, task.joint_weight_cov, self.noise_var)
-        else:
-            posterior = ChannelwisePosterior(task.weight_mean, task.weight_cov, self.noise_var)
-        posterior.condition_batch(self._phi(task, alpha, t_s), np.asarray(y, np.float64))
-        return posterior
+        """The task's ProMPs conditioned on the observations (S19-S22), by the predictor's
+        own code (:func:`teleoplog.promp.task_posterior.condition_task`)."""
+        return condition_task(self.model.tasks[task_index], alpha, t_s, y, self.model.basis,
+                              self.noise_var, self.config.joint_covariance)
 
     def forecast(self, t_s: np.ndarray, y: np.ndarray, query_s: np.ndarray,
                  task_index: int | None = None, alpha: float | None = None) -> Forecast:

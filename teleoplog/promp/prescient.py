@@ -61,14 +61,14 @@ from teleoplog.promp.model import ProMPModel
 from teleoplog.promp.recognition import ModulatedDistances, RunningDistances, TaskBank
 from teleoplog.promp.segmentation import StampOrderedSpeeds
 from teleoplog.promp.task_model import TaskModel
-from teleoplog.promp.time_grid import TimeGridTable
-from teleoplog.promp.time_modulation import (
-    CONTINUOUS_SPAN,
-    continuous_alpha,
-    covariance_factors,
-    discrete_alpha,
-    likelihood_alpha,
+from teleoplog.promp.task_posterior import (
+    condition_task,
+    estimate_task_alpha,
+    motion_phases,
+    task_covariance_factors,
 )
+from teleoplog.promp.time_grid import TimeGridTable
+from teleoplog.promp.time_modulation import CONTINUOUS_SPAN
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
@@ -405,36 +405,25 @@ class PrescientPredictor:
 
     def _estimate_alpha(self, task: TaskModel, t_s: np.ndarray, y: np.ndarray,
                         around: float | None = None) -> float:
-        """alpha_hat: S18 over S_alpha,k ("discrete"), S18's objective over a continuous
-        range ("continuous"), or the maximum marginal likelihood ("likelihood")."""
-        mode = self.config.alpha_mode
-        if mode == "likelihood":
-            return likelihood_alpha(task.alphas, t_s, y, task.weight_mean,
-                                    self._cov_factors(task), task.mean_duration_s,
-                                    self.model.basis, self._noise_var, around=around)
-        if mode == "continuous":
-            return continuous_alpha(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
-                                    self.model.basis, self._bank.inv_scales, around=around)
-        return discrete_alpha(task.alphas, t_s, y, task.weight_mean, task.mean_duration_s,
-                              self.model.basis, self._bank.inv_scales)
+        """alpha_hat by ``alpha_mode`` (S18 or its variants), shared with the offline
+        forecasts (:func:`teleoplog.promp.task_posterior.estimate_task_alpha`)."""
+        factors = self._cov_factors(task) if self.config.alpha_mode == "likelihood" else None
+        return estimate_task_alpha(task, self.config.alpha_mode, t_s, y, self.model.basis,
+                                   self._bank.inv_scales, self._noise_var, factors,
+                                   around=around)
 
     def _cov_factors(self, task: TaskModel) -> np.ndarray:
         factors = self._factors.get(task.name)
         if factors is None:
-            factors = self._factors[task.name] = covariance_factors(
-                task.weight_cov, max_rank=task.n_demonstrations - 1)
+            factors = self._factors[task.name] = task_covariance_factors(task)
         return factors
 
     def _condition_all(self, motion: _Motion, t_s: np.ndarray, y: np.ndarray) -> None:
-        """A fresh posterior of the motion's task on all its observations (closed form)."""
-        task = self.model.tasks[motion.task_index]
-        if self.config.joint_covariance:
-            posterior = JointPosterior(task.weight_mean, task.joint_weight_cov, self._noise_var)
-        else:
-            posterior = ChannelwisePosterior(task.weight_mean, task.weight_cov, self._noise_var)
-        phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
-        posterior.condition_batch(self.model.basis(phases), y)
-        motion.posterior = posterior
+        """A fresh posterior of the motion's task on all its observations (closed form,
+        :func:`teleoplog.promp.task_posterior.condition_task`)."""
+        motion.posterior = condition_task(self.model.tasks[motion.task_index], motion.alpha,
+                                          t_s, y, self.model.basis, self._noise_var,
+                                          self.config.joint_covariance)
 
     def _recognise(self, now_ns: int, tau_b_ns: int) -> None:
         """S17 on the first observations, then S18, S19-S23 and the S27 blend."""
@@ -445,7 +434,7 @@ class PrescientPredictor:
         task = self.model.tasks[motion.task_index]
         motion.alpha = self._estimate_alpha(task, t_s, y)                   # S18
         motion.last_refit_ns = self.filter.latest.send_ns
-        phases = np.clip(motion.alpha * t_s / task.mean_duration_s, 0.0, 1.0)
+        phases = motion_phases(motion.alpha, t_s, task.mean_duration_s)
         if self._diverges(motion.task_index, self.model.basis(phases), y):
             # S29 on the recognition window: alpha was estimated from half a second of
             # motion; keep the task if another speed keeps the observations inside it.
