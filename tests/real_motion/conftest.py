@@ -27,12 +27,18 @@ def shared_folder() -> Path | None:
     return None
 
 
+HOLD_S = 2.5
+"""The final pose held this much longer: an operator who stops (issue 20)."""
+
+
 @dataclass(frozen=True)
 class LeaveOneOut:
     """The retargeted recordings and, for each, a model trained on the others."""
 
     references: tuple[Path, ...]
     models: tuple[Path, ...]
+    held: tuple[Path, ...]
+    """The same recordings with their last sample repeated for HOLD_S more."""
 
 
 @pytest.fixture(scope="session")
@@ -63,4 +69,26 @@ def leave_one_out(xsens_recordings, tmp_path_factory) -> LeaveOneOut:
         path = root / f"model_without_{held_out}.npz"
         train_model([d for i, d in enumerate(demonstrations) if i != held_out]).save(path)
         models.append(path)
-    return LeaveOneOut(tuple(references), tuple(models))
+    held = tuple(_held_final_pose(path, root / "held" / path.name) for path in references)
+    return LeaveOneOut(tuple(references), tuple(models), held)
+
+
+def _held_final_pose(source: Path, target: Path) -> Path:
+    """``source`` with its last sample repeated for HOLD_S more, at its sample period."""
+    import numpy as np
+
+    from teleoplog.data.demo_logs import load_demonstration
+    from teleoplog.log import LogReader, LogWriter
+    from teleoplog.log.topics import OPERATOR_REFERENCE
+
+    demo = load_demonstration(source)
+    period = int(np.median(np.diff(demo.stamps_ns)))
+    extra = int(round(HOLD_S * 1e9 / period))
+    stamps = np.concatenate([demo.stamps_ns, demo.stamps_ns[-1] + period * np.arange(1, extra + 1)])
+    values = np.concatenate([demo.values, np.repeat(demo.values[-1:], extra, axis=0)])
+    target.parent.mkdir(parents=True, exist_ok=True)
+    metadata = {"demonstration": dict(LogReader(source).metadata()["demonstration"])}
+    with LogWriter(target, metadata=metadata) as writer:
+        for stamp, row in zip(stamps.tolist(), values, strict=True):
+            writer.write_reference(OPERATOR_REFERENCE, stamp, demo.channels, row)
+    return target
