@@ -8,7 +8,13 @@ from pathlib import Path
 import click
 
 from teleoplog.preset_names import PRESETS
-from teleoplog.replay.config import PAPER_FORWARD_DELAY, PREDICTORS, ROBOT_SIDES, ReplayConfig
+from teleoplog.replay.config import (
+    DEFAULT_REFERENCE_LOWPASS_S,
+    PAPER_FORWARD_DELAY,
+    PREDICTORS,
+    ROBOT_SIDES,
+    ReplayConfig,
+)
 from teleoplog_cli.commands.batch import batch_options, run_batch
 from teleoplog_cli.options import (
     COUNT,
@@ -58,11 +64,13 @@ def replay_options(function):
                           "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
-        click.option("--reference-lowpass", "reference_lowpass_s", type=DELAY_S, default=0.0,
-                     show_default=True,
+        click.option("--reference-lowpass", "reference_lowpass_s", type=DELAY_S,
+                     default=None, show_default=f"{DEFAULT_REFERENCE_LOWPASS_S} with the IK, "
+                                                 "0 with --no-ik",
                      help="Low-pass the robot side's references with this time constant "
-                          "(s): smooths the staircase a jittery network makes, which a "
-                          "simulated robot cannot follow (docs/simulation.md); 0: none."),
+                          "(s): smooths the staircase a jittery network makes and the "
+                          "compensation's catch-up, which a simulated robot cannot follow "
+                          "(docs/simulation.md); 0: none, as in the paper."),
         click.option("--seed", type=SEED, default=0, show_default=True),
         click.option("--preset", type=click.Choice(PRESETS), default="default",
                      show_default=True,

@@ -102,6 +102,22 @@ def mann_whitney_line(rows: Mapping[str, Any], horizon: str) -> str:
         for t in rows[pooled][horizon]["mann_whitney"])
 
 
+def wilcoxon_line(rows: Mapping[str, Any], horizon: str) -> str:
+    """The paired Wilcoxon signed-rank tests of a horizon on the pooled channels ("" when
+    the report has none)."""
+    pooled = list(rows)[-1]
+    tests = rows[pooled][horizon].get("wilcoxon")
+    if not tests:
+        return ""
+    return (f"Wilcoxon signed-rank ({pooled}, two-sided, paired by trajectory and "
+            "coordinate, LSTM seeds averaged): " + "; ".join(
+                f"{METHOD_LABELS[t['a']]} vs {METHOD_LABELS[t['b']]} p = {p_text(t['p_value'])}"
+                f" (n = {t['n']})"
+                + (f" (lower: {METHOD_LABELS[t['better']]})" if t.get("better") in METHOD_LABELS
+                   else "")
+                for t in tests))
+
+
 def ahead_cells(cell: Mapping[str, Any], methods: Sequence[str]) -> list[str]:
     """One channel's ``median [q1, q3]`` per method at one horizon."""
     unit = Unit.of(cell["unit"])

@@ -46,6 +46,9 @@ def render_csv(report: EvalReport) -> str:
                 for test in cell["mann_whitney"]:
                     row("ahead_test", group, channel, "", horizon, f"{test['a']}|{test['b']}",
                         {}, "", test["p_value"])
+                for test in cell.get("wilcoxon", []):
+                    row("ahead_paired_test", group, channel, "", horizon,
+                        f"{test['a']}|{test['b']}", {"n": test["n"]}, "", test["p_value"])
     for sweep_row in report.sweep:
         for channel, cells in sweep_row["channels"].items():
             for key in ("compensation", "no_compensation"):

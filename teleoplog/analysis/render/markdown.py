@@ -17,6 +17,7 @@ from teleoplog.analysis.render.cells import (
     recognition_line,
     replays_line,
     sweep_cells,
+    wilcoxon_line,
 )
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 
@@ -60,7 +61,7 @@ def markdown_ahead(rows: Mapping[str, Any]) -> str:
         for channel, cells in rows.items():
             lines.append(f"| {channel} | " + " | ".join(ahead_cells(cells[horizon], methods))
                          + " |")
-        lines += ["", mann_whitney_line(rows, horizon), ""]
+        lines += ["", mann_whitney_line(rows, horizon), "", wilcoxon_line(rows, horizon), ""]
     return "\n".join(lines).rstrip()
 
 

@@ -16,6 +16,7 @@ from teleoplog.analysis.render.cells import (
     recognition_line,
     replays_line,
     sweep_cells,
+    wilcoxon_line,
 )
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 
@@ -62,6 +63,7 @@ def format_ahead(group: str, rows: Mapping[str, Any]) -> str:
             texts = ahead_cells(cells[horizon], methods)
             lines.append(f"{channel:<12}" + "".join(f"{t:>24}" for t in texts))
         lines.append(mann_whitney_line(rows, horizon))
+        lines.append(wilcoxon_line(rows, horizon))
     return "\n".join(lines)
 
 
