@@ -455,6 +455,47 @@ class McapFile:
                    ) -> list[tuple[int, int, bytes]]:
         """The messages ``(channel, log_time, payload)`` of an entry, in file order, of
         ``channels`` only (None: all). Raises :class:`DamagedChunk`."""
+        rows, body = self._entry_messages(entry)
+        if not entry.is_chunk:
+            return [(c, t, body[a:b]) for c, t, a, b in rows
+                    if channels is None or c in channels]
+        view = memoryview(body)
+        return [(c, t, view[a:b].tobytes()) for c, t, a, b in rows
+                if channels is None or c in channels]
+
+    def entry_spans(self, entry: Entry) -> dict[int, Span]:
+        """Check an entry and count its messages per channel (no payload is copied).
+        Raises :class:`DamagedChunk`."""
+        rows, _ = self._entry_messages(entry)
+        spans: dict[int, Span] = {}
+        for channel_id, log_time, _, _ in rows:
+            span = spans.get(channel_id)
+            if span is None:
+                spans[channel_id] = Span(1, log_time, log_time)
+            else:
+                span.count += 1
+                if log_time < span.first:
+                    span.first = log_time
+                if log_time > span.last:
+                    span.last = log_time
+        return spans
+
+    def verify_entry(self, entry: Entry) -> None:
+        """Check an entry's size, CRC-32 and compression without parsing its records.
+        Raises :class:`DamagedChunk`."""
+        record = self.pread(entry.offset, entry.length)
+        if len(record) != entry.length or entry.length < 9:
+            raise DamagedChunk
+        opcode, length = _RECORD.unpack_from(record)
+        if opcode != (Opcode.CHUNK if entry.is_chunk else Opcode.MESSAGE) or (
+                length != entry.length - 9):
+            raise DamagedChunk
+        if entry.is_chunk:
+            self._chunk_body(memoryview(record)[9:], entry.offset)
+
+    def _entry_messages(self, entry: Entry) -> tuple[list[tuple[int, int, int, int]], bytes]:
+        """The checked records of an entry: messages as (channel, log time, payload start,
+        end) in the returned bytes."""
         record = self.pread(entry.offset, entry.length)
         if len(record) != entry.length or entry.length < 9:
             raise DamagedChunk
@@ -464,15 +505,11 @@ class McapFile:
             raise DamagedChunk
         if not entry.is_chunk:
             channel_id, _, log_time, _ = _MESSAGE_PREFIX.unpack_from(record, 9)
-            if channels is not None and channel_id not in channels:
-                return []
-            return [(channel_id, log_time, record[9 + _MESSAGE_PREFIX.size:])]
+            return [(channel_id, log_time, 9 + _MESSAGE_PREFIX.size, len(record))], record
         body, _, _ = self._chunk_body(memoryview(record)[9:], entry.offset)
         del record
         _, messages = _parse_chunk(body, records=False)
-        view = memoryview(body)
-        return [(c, t, view[a:b].tobytes()) for c, t, a, b in messages
-                if channels is None or c in channels]
+        return messages, body
 
     def message_index_span(self, entry: Entry, channel_id: int) -> Span | None:
         """The span of one channel in a chunk, from its MessageIndex record (not checked by

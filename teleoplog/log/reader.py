@@ -63,9 +63,10 @@ class TopicInfo:
     count: int
 
 
-CHECK_AT_OPEN_BYTES = 64 << 20
-"""A finished log up to this size has every chunk checked when it is opened (a few tens
-of milliseconds); a bigger one is opened from its summary, its chunks checked as read."""
+CHECK_AT_OPEN_BYTES = 16 << 20
+"""A finished log up to this size has every chunk checked (decompressed, CRC-32) when it
+is opened, within about 0.1 s; a bigger one is opened from its summary, its chunks
+checked as they are read."""
 
 
 class LogReader:
@@ -155,7 +156,11 @@ class LogReader:
         try:
             return self._file.read_entry(entry, channels)
         except DamagedChunk:
-            pass
+            self._damaged(entry, warn)
+        return []
+
+    def _damaged(self, entry: Entry, warn: bool) -> None:
+        """Account for a chunk that failed its check: skipped, its messages lost."""
         entry.damaged = True
         lost = dict(entry.spans) if entry.spans is not None else {
             c: self._file.message_index_span(entry, c) for c in entry.message_index}
@@ -165,8 +170,7 @@ class LogReader:
             if channel_id in self._counts and span is not None:
                 self._counts[channel_id] = max(0, self._counts[channel_id] - span.count)
         if warn:
-            self._note_recovery(stacklevel=5)
-        return []
+            self._note_recovery(stacklevel=6)
 
     def check(self) -> bool:
         """Read and check every chunk (bounded memory: one at a time); True if all are
@@ -177,8 +181,12 @@ class LogReader:
     def _check_all(self, stacklevel: int) -> None:
         before = self.damaged_chunks
         for entry in self._index.entries:
-            if not entry.damaged and entry.spans is None:  # spans known: checked already
-                self._read_spans(entry, warn=False)
+            if entry.damaged or entry.spans is not None:  # spans known: checked already
+                continue
+            try:
+                self._file.verify_entry(entry)
+            except DamagedChunk:
+                self._damaged(entry, warn=False)
         if self.damaged_chunks > before:
             self._note_recovery(stacklevel=stacklevel + 1)
 
@@ -269,14 +277,14 @@ class LogReader:
 
     def _read_spans(self, entry: Entry, warn: bool = True) -> dict[int, Span]:
         """Read (and so check) an entry, and keep the spans of its channels."""
-        spans: dict[int, Span] = {}
-        for channel_id, log_time, _ in self._load(entry, None, warn=warn):
-            span = spans.setdefault(channel_id, Span(0, log_time, log_time))
-            span.count += 1
-            span.first, span.last = min(span.first, log_time), max(span.last, log_time)
-        if not entry.damaged:
-            entry.spans = spans
-        return spans
+        if entry.damaged:
+            return {}
+        try:
+            entry.spans = self._file.entry_spans(entry)
+        except DamagedChunk:
+            self._damaged(entry, warn)
+            return {}
+        return entry.spans
 
     # -- messages ------------------------------------------------------------------
     def _channels_of(self, topic: str) -> list[int]:
