@@ -99,7 +99,7 @@ class LogReader:
         if not index.from_summary:
             self._check_scan()
         elif check or (check is None and self._file.size <= CHECK_AT_OPEN_BYTES):
-            self._check_all(stacklevel=4)
+            self._check_all()
 
     # -- damage ----------------------------------------------------------------------
     def _check_scan(self) -> None:
@@ -175,10 +175,10 @@ class LogReader:
     def check(self) -> bool:
         """Read and check every chunk (bounded memory: one at a time); True if all are
         whole. Damage found is warned about once, as when the file was opened."""
-        self._check_all(stacklevel=4)
+        self._check_all()
         return not self.damaged
 
-    def _check_all(self, stacklevel: int) -> None:
+    def _check_all(self) -> None:
         before = self.damaged_chunks
         for entry in self._index.entries:
             if entry.damaged or entry.spans is not None:  # spans known: checked already
@@ -188,7 +188,7 @@ class LogReader:
             except DamagedChunk:
                 self._damaged(entry, warn=False)
         if self.damaged_chunks > before:
-            self._note_recovery(stacklevel=stacklevel + 1)
+            self._note_recovery()  # at LogReader() or check()
 
     def close(self) -> None:
         """Close the file (also done when the reader is dropped)."""
@@ -229,9 +229,15 @@ class LogReader:
 
     def attachments(self) -> list[Attachment]:
         """Attachment records in file order (read when asked for)."""
-        found = (self._file.attachment(offset, length)
-                 for offset, length in sorted(self._index.attachments))
-        return [a for a in found if a is not None]
+        found = []
+        for offset, length in sorted(self._index.attachments):
+            attachment = self._file.attachment(offset, length)
+            if attachment is None:
+                warnings.warn(f"{self.path.name}: the attachment at offset {offset} is "
+                              "damaged: skipped", DamagedLogWarning, stacklevel=2)
+            else:
+                found.append(attachment)
+        return found
 
     def time_range_ns(self, topic: str | None = None) -> tuple[int, int] | None:
         """First and last log time of ``topic`` (None: over all topics), or None if empty.
