@@ -17,7 +17,7 @@ import numpy as np
 
 from teleoplog import strict_json
 
-SHOWN_VALUES = 16
+SHOWN_VALUES = 32
 """Values of an array shown in the text form before ``... (N values)``."""
 
 
