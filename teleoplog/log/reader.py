@@ -245,10 +245,6 @@ class LogReader:
         Read from the chunk and message indexes: no chunk is decompressed for a file
         whose summary holds them.
         """
-        stats = self._index.statistics
-        if (topic is None and self._index.from_summary and stats is not None
-                and not self.damaged_chunks):  # the summary's own (CRC-checked) figures
-            return (stats.message_start_time, stats.message_end_time) if self._counts else None
         names = [topic] if topic is not None else list(self._topic_channels)
         if topic is not None:
             self._channels_of(topic)
