@@ -66,9 +66,10 @@ class TopicInfo:
     count: int
 
 
-CHECK_AT_OPEN_BYTES = 64 << 20
-"""A finished log up to this size has every chunk checked when it is opened (a few tens
-of milliseconds); a bigger one is opened from its summary, its chunks checked as read."""
+CHECK_AT_OPEN_BYTES = 16 << 20
+"""A finished log up to this size has every chunk checked (decompressed, CRC-32) when it
+is opened, within about 0.1 s; a bigger one is opened from its summary, its chunks
+checked as they are read."""
 
 
 class LogReader:
@@ -101,7 +102,7 @@ class LogReader:
         if not index.from_summary:
             self._check_scan()
         elif check or (check is None and self._file.size <= CHECK_AT_OPEN_BYTES):
-            self._check_all(stacklevel=4)
+            self._check_all()
 
     # -- damage ----------------------------------------------------------------------
     def _check_scan(self) -> None:
@@ -158,7 +159,11 @@ class LogReader:
         try:
             return self._file.read_entry(entry, channels)
         except DamagedChunk:
-            pass
+            self._damaged(entry, warn)
+        return []
+
+    def _damaged(self, entry: Entry, warn: bool) -> None:
+        """Account for a chunk that failed its check: skipped, its messages lost."""
         entry.damaged = True
         lost = dict(entry.spans) if entry.spans is not None else {
             c: self._file.message_index_span(entry, c) for c in entry.message_index}
@@ -168,22 +173,25 @@ class LogReader:
             if channel_id in self._counts and span is not None:
                 self._counts[channel_id] = max(0, self._counts[channel_id] - span.count)
         if warn:
-            self._note_recovery(stacklevel=5)
-        return []
+            self._note_recovery(stacklevel=6)
 
     def check(self) -> bool:
         """Read and check every chunk (bounded memory: one at a time); True if all are
         whole. Damage found is warned about once, as when the file was opened."""
-        self._check_all(stacklevel=4)
+        self._check_all()
         return not self.damaged
 
-    def _check_all(self, stacklevel: int) -> None:
+    def _check_all(self) -> None:
         before = self.damaged_chunks
         for entry in self._index.entries:
-            if not entry.damaged and entry.spans is None:  # spans known: checked already
-                self._read_spans(entry, warn=False)
+            if entry.damaged or entry.spans is not None:  # spans known: checked already
+                continue
+            try:
+                self._file.verify_entry(entry)
+            except DamagedChunk:
+                self._damaged(entry, warn=False)
         if self.damaged_chunks > before:
-            self._note_recovery(stacklevel=stacklevel + 1)
+            self._note_recovery()  # at LogReader() or check()
 
     def close(self) -> None:
         """Close the file (also done when the reader is dropped)."""
@@ -236,9 +244,15 @@ class LogReader:
 
     def attachments(self) -> list[Attachment]:
         """Attachment records in file order (read when asked for)."""
-        found = (self._file.attachment(offset, length)
-                 for offset, length in sorted(self._index.attachments))
-        return [a for a in found if a is not None]
+        found = []
+        for offset, length in sorted(self._index.attachments):
+            attachment = self._file.attachment(offset, length)
+            if attachment is None:
+                warnings.warn(f"{self.path.name}: the attachment at offset {offset} is "
+                              "damaged: skipped", DamagedLogWarning, stacklevel=2)
+            else:
+                found.append(attachment)
+        return found
 
     def time_range_ns(self, topic: str | None = None) -> tuple[int, int] | None:
         """First and last log time of ``topic`` (None: over all topics), or None if empty.
@@ -286,14 +300,14 @@ class LogReader:
 
     def _read_spans(self, entry: Entry, warn: bool = True) -> dict[int, Span]:
         """Read (and so check) an entry, and keep the spans of its channels."""
-        spans: dict[int, Span] = {}
-        for channel_id, log_time, _ in self._load(entry, None, warn=warn):
-            span = spans.setdefault(channel_id, Span(0, log_time, log_time))
-            span.count += 1
-            span.first, span.last = min(span.first, log_time), max(span.last, log_time)
-        if not entry.damaged:
-            entry.spans = spans
-        return spans
+        if entry.damaged:
+            return {}
+        try:
+            entry.spans = self._file.entry_spans(entry)
+        except DamagedChunk:
+            self._damaged(entry, warn)
+            return {}
+        return entry.spans
 
     # -- messages ------------------------------------------------------------------
     def _channels_of(self, topic: str) -> list[int]:
