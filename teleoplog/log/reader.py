@@ -381,9 +381,12 @@ class LogReader:
         topics: Iterable[str] | None = None,
         start_ns: int | None = None,
         end_ns: int | None = None,
+        file_clock: bool = False,
     ) -> Iterator[tuple[str, int, Any]]:
         """Decoded messages ``(topic, log_time_ns, message)`` in log-time order (at equal
-        times, in the order the topics are given, then in file order).
+        times, in the order the topics are given, then in file order). Times (the range's
+        and the messages', log times and stamps) are relative to the time base, or with
+        ``file_clock`` the file's own, as other MCAP tools show them.
 
         Chunks are read a group at a time: the chunks whose time ranges overlap (one, in a
         log written in time order).
@@ -391,7 +394,9 @@ class LogReader:
         names = sorted(self._topic_channels) if topics is None else list(topics)
         order = {c: i for i, name in enumerate(names) for c in self._channels_of(name)}
         channels = set(order)
-        start_ns, end_ns = self._file_times(start_ns, end_ns)
+        if not file_clock:
+            start_ns, end_ns = self._file_times(start_ns, end_ns)
+        shift = 0 if file_clock else self.epoch_ns
         entries = sorted((e for e in self._index.entries
                           if e.overlaps(start_ns, end_ns) and e.may_hold(channels)),
                          key=lambda e: (e.start_ns, e.offset))
@@ -402,11 +407,11 @@ class LogReader:
                 group.append(entry)
                 group_end = max(group_end or entry.end_ns, entry.end_ns)
                 continue
-            yield from self._group_messages(group, order, start_ns, end_ns)
+            yield from self._group_messages(group, order, start_ns, end_ns, shift)
             group, group_end = ([entry], entry.end_ns) if entry is not None else ([], None)
 
     def _group_messages(self, group: list[Entry], order: dict[int, int],
-                        start_ns: int | None, end_ns: int | None,
+                        start_ns: int | None, end_ns: int | None, shift: int,
                         ) -> Iterator[tuple[str, int, Any]]:
         rows: list[tuple[int, int, int, int, bytes]] = []
         for entry in sorted(group, key=lambda e: e.offset):
@@ -420,8 +425,7 @@ class LogReader:
             log_time, _, _, channel_id, payload = heapq.heappop(rows)
             channel = channels[channel_id]
             message = self._types.decoder(channel).decode(payload)
-            yield channel.topic, log_time - self.epoch_ns, tb.shift_stamps(message,
-                                                                           -self.epoch_ns)
+            yield channel.topic, log_time - shift, tb.shift_stamps(message, -shift)
 
     def decode(self, topic: str, payload: bytes) -> Any:
         """Decode one payload of ``topic`` by its schema (the file's own definition); stamps

@@ -309,3 +309,26 @@ def test_the_fast_path_gives_what_the_files_own_schema_decodes(tmp_path: Path) -
             warnings.simplefilter("error")
             generic = [m for _, _, m in reader.messages([topic])]
         np.testing.assert_array_equal(fast.values, [getattr(x, field) for x in generic])
+
+
+def test_cat_shows_the_files_own_clock_where_teleoplog_reads_relative_times(
+        tmp_path: Path) -> None:
+    """A teleoplog log stores absolute stamps (its time base's epoch added): `cat`, like
+    other MCAP tools, prints them as stored; the reader's API gives them relative."""
+    from teleoplog.timebase import SYNTHETIC_EPOCH_NS
+
+    path = tmp_path / "synthetic.mcap"
+    with LogWriter(path) as writer:
+        for i in range(3):
+            writer.write_reference("/ref", i * 10_000_000, ["a"], np.array([float(i)]))
+    result = CliRunner().invoke(cli, ["cat", str(path), "--json"])
+    assert result.exit_code == 0, result.output
+    rows = [json.loads(line) for line in result.output.splitlines()]
+    assert [r["log_time"] for r in rows] == [SYNTHETIC_EPOCH_NS + i * 10_000_000
+                                             for i in range(3)]
+    stamp = rows[1]["fields"]["header"]["stamp"]
+    assert stamp["sec"] * 1_000_000_000 + stamp["nanosec"] == SYNTHETIC_EPOCH_NS + 10_000_000
+    assert [time for _, time, _ in LogReader(path).messages()] == [0, 10_000_000, 20_000_000]
+    late = CliRunner().invoke(cli, ["cat", str(path), "--json", "--start", "0.015"])
+    assert [json.loads(line)["log_time"] for line in late.output.splitlines()] == [
+        SYNTHETIC_EPOCH_NS + 20_000_000]

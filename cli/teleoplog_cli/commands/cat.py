@@ -54,14 +54,14 @@ def cat(log: Path, topics: tuple[str, ...], start: float | None, end: float | No
     for name in names or ():
         reader.topic_type(name)  # an unknown topic: one line naming the known ones
     first = reader.time_range_ns()
-    origin = first[0] if first else 0
+    origin = first[0] + reader.epoch_ns if first else 0  # on the file's own clock
     start_ns = None if start is None else origin + round(start * NS_PER_S)
     end_ns = None if end is None else origin + round(end * NS_PER_S)
     types: dict[str, str] = {}
     out = sys.stdout
     try:
         for count, (topic, log_time, msg) in enumerate(
-                reader.messages(names, start_ns=start_ns, end_ns=end_ns)):
+                reader.messages(names, start_ns=start_ns, end_ns=end_ns, file_clock=True)):
             if limit is not None and count >= limit:
                 break
             typename = types.get(topic) or types.setdefault(topic, reader.topic_type(topic))
