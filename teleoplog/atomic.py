@@ -51,21 +51,24 @@ def check_output_file(value: str | os.PathLike[str]) -> Path:
         raise ConfigError(f"the output {text} is a folder (it ends in {text[-1]!r}); "
                           f"give a file name")
     path = Path(text)
-    if path.is_dir():
-        raise ConfigError(f"the output {text} is a folder; give a file name")
     check_replaceable(path)
     return path
 
 
 def check_replaceable(path: Path) -> None:
-    """Refuse (ConfigError) a final name that is a symbolic link or not a regular file: a
-    rename would replace it (a link's target is never written, but the link is someone's)."""
+    """Refuse (ConfigError) a final name that is a symbolic link, a folder or not a regular
+    file: a rename would replace it (a link's target is never written, but the link is
+    someone's)."""
     try:
         mode = os.lstat(path).st_mode
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError) as error:
+        if isinstance(error, NotADirectoryError):
+            raise ConfigError(f"cannot write {path}: a part of its folder is a file") from None
         return
     except OSError as error:
         raise ConfigError(f"cannot write {path}: {error.strerror or error}") from None
+    if stat.S_ISDIR(mode):
+        raise ConfigError(f"the output {path} is a folder; give a file name")
     if stat.S_ISLNK(mode):
         raise ConfigError(f"the output {path} is a symbolic link; an output is never "
                           f"written through a link: remove it or give another name")
