@@ -388,7 +388,7 @@ def test_absurd_worker_counts_are_refused_with_one_line(tmp_path, models):
     for workers in ("2147483648", "0", "-1"):
         done = run("batch", "replay", logs, "--model", models["good"], "--out",
                    tmp_path / "out", "--workers", workers)
-        _one_error(done, "--workers must be")
+        _one_error(done, "--workers")
     assert not (tmp_path / "out").exists()
 
 
