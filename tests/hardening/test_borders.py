@@ -218,6 +218,46 @@ def test_a_second_writer_in_one_process_is_refused_unless_it_joins_a_shared_lock
     assert not lock_path(out).exists()
 
 
+_CONTENDER = """
+import os, sys, time
+from pathlib import Path
+from teleoplog.output_lock import OutputBusy, OutputLock
+
+out, rounds = Path(sys.argv[1]), int(sys.argv[2])
+held = refused = 0
+deadline = time.monotonic() + 60
+while held < rounds and time.monotonic() < deadline:
+    try:
+        lock = OutputLock(out)
+    except OutputBusy:
+        refused += 1
+        continue
+    try:  # only one holder at a time: the marker is created exclusively
+        marker = os.open(out.with_name("holder"), os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        os.close(marker)
+        time.sleep(0.001)
+        os.unlink(out.with_name("holder"))
+        held += 1
+    finally:
+        lock.release()
+print(held, refused)
+"""
+
+
+def test_the_lock_admits_one_holder_at_a_time_while_its_file_comes_and_goes(tmp_path):
+    """Four processes take and release one output's lock over and over (the last user
+    removes the lock file each time): never two holders at once."""
+    out = tmp_path / "out.mcap"
+    contenders = [subprocess.Popen([sys.executable, "-c", _CONTENDER, str(out), "40"],
+                                   env=cli_env(), stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True) for _ in range(4)]
+    results = [c.communicate(timeout=120) for c in contenders]
+    for contender, (stdout, stderr) in zip(contenders, results, strict=True):
+        assert contender.returncode == 0, stderr  # FileExistsError: two holders at once
+        assert stdout.split()[0] == "40", stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
 # -- two writers ---------------------------------------------------------------------------
 def _start(args: list[object], cwd: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "teleoplog_cli", *map(str, args)],
