@@ -78,7 +78,8 @@ def _open_lock_file(path: Path) -> int:
     except OSError as error:
         if error.errno == errno.ELOOP:
             raise ConfigError(f"the lock file {path} is a symbolic link; remove it") from None
-        raise ConfigError(f"cannot lock {path}: {error.strerror or error}") from None
+        raise ConfigError(f"cannot write in {path.parent}: {error.strerror or error} "
+                          f"(creating the lock file {path.name})") from None
     if not stat.S_ISREG(os.fstat(handle).st_mode):
         os.close(handle)
         raise ConfigError(f"the lock file {path} is not a regular file; remove it")

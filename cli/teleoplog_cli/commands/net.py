@@ -58,7 +58,9 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
     duration = (columns.stamps_ns[-1] - columns.stamps_ns[0]) / 1e9 / speed
     click.echo(f"streaming {len(columns.stamps_ns)} samples of {topic} "
                f"({len(columns.channels)} channels, {duration:.1f} s) to "
-               f"{address[0]}:{address[1]}", err=True)
+               f"{address[0]}:{address[1]}"
+               f"{'' if is_loopback(address[0]) else ' (not loopback: --allow-remote)'}",
+               err=True)
     try:
         report = stream_log(columns.stamps_ns, columns.values, columns.channels, address,
                             channel=channel, rng=np.random.default_rng(seed), rate_hz=rate,
