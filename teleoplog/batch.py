@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import multiprocessing
 import os
 import signal
 import sys
@@ -120,27 +121,45 @@ def _ask_for_a_signal_when_the_parent_dies() -> bool:
         return False
 
 
-def _watch_parent(parent: int) -> None:
-    """Until the parent is gone (re-parented: another parent PID), then SIGTERM to self."""
-    while os.getppid() == parent:
+def _process_gone(pid: int) -> bool:
+    """Whether process ``pid`` has ended (a zombie waiting to be reaped has)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state in ("Z", "X")
+
+
+def _watch_parent(batch: int, first_parent: int) -> None:
+    """Until the batch's process is gone, or this worker re-parented (its parent PID
+    changed), then SIGTERM to self."""
+    while os.getppid() == first_parent and not _process_gone(batch):
         time.sleep(PARENT_WATCH_INTERVAL_S)
     os.kill(os.getpid(), signal.SIGTERM)
 
 
-def _init_worker(parent: int) -> None:
+def _init_worker(parent: int, start_method: str) -> None:
     """A pool worker ignores Ctrl-C (sent to the whole process group): the parent decides,
     and terminates the workers; SIGTERM unwinds the job in flight, then ends the worker.
 
-    A worker never outlives its parent (``parent``, its PID): it gets SIGTERM when the
-    parent dies however it dies (SIGKILL included), from the kernel on Linux
-    (PR_SET_PDEATHSIG), and from a watching thread everywhere (the pool's parent no longer
-    being its parent)."""
+    A worker never outlives the batch's process (``parent``, its PID): it gets SIGTERM when
+    that process dies however it dies (SIGKILL included), from the kernel on Linux when it
+    is the worker's parent (PR_SET_PDEATHSIG, forked workers), and from a watching thread
+    everywhere (every :data:`PARENT_WATCH_INTERVAL_S`: the worker re-parented, or the
+    batch's process gone; a fork server, Python 3.14's default, outlives it)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_sigterm_in_worker)
     _ask_for_a_signal_when_the_parent_dies()
-    if os.getppid() != parent:  # died before the request was made: no signal will come
-        os._exit(128 + signal.SIGTERM)
-    threading.Thread(target=_watch_parent, args=(parent,), name="parent-watch",
+    first_parent = os.getppid()
+    if (start_method == "fork" and first_parent != parent) or _process_gone(parent):
+        os._exit(128 + signal.SIGTERM)  # died before the request was made: no signal comes
+    threading.Thread(target=_watch_parent, args=(parent, first_parent), name="parent-watch",
                      daemon=True).start()
 
 
@@ -335,8 +354,10 @@ def run_jobs(
 def _run_in_pool(function, jobs: list[Job], groups: list[list[int]], workers: int,
                  record: Callable[[int, JobResult], None]) -> None:
     """The groups on a local process pool; interrupted, it stops at once (:func:`_stop_pool`)."""
-    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(groups)),
-                                  initializer=_init_worker, initargs=(os.getpid(),))
+    context = multiprocessing.get_context()
+    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(groups)), mp_context=context,
+                                  initializer=_init_worker,
+                                  initargs=(os.getpid(), context.get_start_method()))
     try:
         futures = {pool.submit(_run_group_in_worker, function,
                                [jobs[i] for i in group]): group for group in groups}
