@@ -43,7 +43,7 @@ from teleoplog.net.streamer import stream_log
 from teleoplog.net.wire import encode_data, encode_hello
 from teleoplog.output_lock import OutputBusy, OutputLock, lock_path
 from teleoplog_cli.main import cli
-from tests.hardening.inputs import SAMPLES, cli_env, split_stderr, write_segment_csv
+from tests.hardening.inputs import ROOT, SAMPLES, cli_env, split_stderr, write_segment_csv
 
 LOG = SAMPLES / "test" / "pick_low" / "0.mcap"
 VICTIM_TEXT = "a file nobody asked the toolkit to touch\n"
@@ -403,6 +403,62 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it(tmp_path, models):
             parent.kill()
         parent.communicate(timeout=30)
     # They unwound their jobs on the way out: nothing half written is left.
+    assert not list(out.rglob("*.partial"))
+
+
+_FORK_SERVER_BATCH = """
+import multiprocessing, sys
+from pathlib import Path
+from teleoplog.batch import Job, run_jobs
+from tests.hardening.slow_jobs import slow_log
+
+if __name__ == "__main__":
+    multiprocessing.set_start_method("forkserver")  # Python 3.14's default on Linux
+    out = Path(sys.argv[1])
+    run_jobs(slow_log, [Job(Path(f"{i}"), out / f"{i}.mcap", {"messages": 400})
+                        for i in range(6)], workers=2)
+"""
+
+
+def _group(pgid: int) -> set[int]:
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and int(entry.name) != pgid:
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pgid:
+                found.add(int(entry.name))
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_the_workers_of_a_sigkilled_batch_end_with_it_from_a_fork_server(tmp_path):
+    """From a fork server the workers' parent is the server, not the batch: they watch the
+    batch's process itself."""
+    script = tmp_path / "batch.py"
+    script.write_text(_FORK_SERVER_BATCH)
+    out = tmp_path / "out"
+    parent = subprocess.Popen([sys.executable, str(script), str(out)], cwd=ROOT,
+                              env=cli_env(), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, start_new_session=True)
+    helpers: set[int] = set()
+    try:
+        assert _wait_for(lambda: any(out.glob(".*.partial")) or parent.poll() is not None,
+                         120), "no job started"
+        helpers = _group(parent.pid)  # the fork server, the workers, the resource tracker
+        assert parent.poll() is None and len(helpers) >= 2, helpers
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait(timeout=30)
+        gone = _wait_for(lambda: not any(_alive(pid) for pid in helpers), 10)
+        assert gone, f"{sorted(p for p in helpers if _alive(p))} outlived the batch"
+    finally:
+        for pid in helpers:
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        if parent.poll() is None:
+            parent.kill()
     assert not list(out.rglob("*.partial"))
 
 
