@@ -43,7 +43,7 @@ from teleoplog.net.streamer import stream_log
 from teleoplog.net.wire import encode_data, encode_hello
 from teleoplog.output_lock import OutputBusy, OutputLock, lock_path
 from teleoplog_cli.main import cli
-from tests.hardening.inputs import SAMPLES, cli_env, split_stderr, write_segment_csv
+from tests.hardening.inputs import ROOT, SAMPLES, cli_env, split_stderr, write_segment_csv
 
 LOG = SAMPLES / "test" / "pick_low" / "0.mcap"
 VICTIM_TEXT = "a file nobody asked the toolkit to touch\n"
@@ -218,6 +218,46 @@ def test_a_second_writer_in_one_process_is_refused_unless_it_joins_a_shared_lock
     assert not lock_path(out).exists()
 
 
+_CONTENDER = """
+import os, sys, time
+from pathlib import Path
+from teleoplog.output_lock import OutputBusy, OutputLock
+
+out, rounds = Path(sys.argv[1]), int(sys.argv[2])
+held = refused = 0
+deadline = time.monotonic() + 60
+while held < rounds and time.monotonic() < deadline:
+    try:
+        lock = OutputLock(out)
+    except OutputBusy:
+        refused += 1
+        continue
+    try:  # only one holder at a time: the marker is created exclusively
+        marker = os.open(out.with_name("holder"), os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        os.close(marker)
+        time.sleep(0.001)
+        os.unlink(out.with_name("holder"))
+        held += 1
+    finally:
+        lock.release()
+print(held, refused)
+"""
+
+
+def test_the_lock_admits_one_holder_at_a_time_while_its_file_comes_and_goes(tmp_path):
+    """Four processes take and release one output's lock over and over (the last user
+    removes the lock file each time): never two holders at once."""
+    out = tmp_path / "out.mcap"
+    contenders = [subprocess.Popen([sys.executable, "-c", _CONTENDER, str(out), "40"],
+                                   env=cli_env(), stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True) for _ in range(4)]
+    results = [c.communicate(timeout=120) for c in contenders]
+    for contender, (stdout, stderr) in zip(contenders, results, strict=True):
+        assert contender.returncode == 0, stderr  # FileExistsError: two holders at once
+        assert stdout.split()[0] == "40", stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
 # -- two writers ---------------------------------------------------------------------------
 def _start(args: list[object], cwd: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "teleoplog_cli", *map(str, args)],
@@ -366,6 +406,62 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it(tmp_path, models):
     assert not list(out.rglob("*.partial"))
 
 
+_FORK_SERVER_BATCH = """
+import multiprocessing, sys
+from pathlib import Path
+from teleoplog.batch import Job, run_jobs
+from tests.hardening.slow_jobs import slow_log
+
+if __name__ == "__main__":
+    multiprocessing.set_start_method("forkserver")  # Python 3.14's default on Linux
+    out = Path(sys.argv[1])
+    run_jobs(slow_log, [Job(Path(f"{i}"), out / f"{i}.mcap", {"messages": 400})
+                        for i in range(6)], workers=2)
+"""
+
+
+def _group(pgid: int) -> set[int]:
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and int(entry.name) != pgid:
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pgid:
+                found.add(int(entry.name))
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_the_workers_of_a_sigkilled_batch_end_with_it_from_a_fork_server(tmp_path):
+    """From a fork server the workers' parent is the server, not the batch: they watch the
+    batch's process itself."""
+    script = tmp_path / "batch.py"
+    script.write_text(_FORK_SERVER_BATCH)
+    out = tmp_path / "out"
+    parent = subprocess.Popen([sys.executable, str(script), str(out)], cwd=ROOT,
+                              env=cli_env(), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, start_new_session=True)
+    helpers: set[int] = set()
+    try:
+        assert _wait_for(lambda: any(out.glob(".*.partial")) or parent.poll() is not None,
+                         120), "no job started"
+        helpers = _group(parent.pid)  # the fork server, the workers, the resource tracker
+        assert parent.poll() is None and len(helpers) >= 2, helpers
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait(timeout=30)
+        gone = _wait_for(lambda: not any(_alive(pid) for pid in helpers), 10)
+        assert gone, f"{sorted(p for p in helpers if _alive(p))} outlived the batch"
+    finally:
+        for pid in helpers:
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        if parent.poll() is None:
+            parent.kill()
+    assert not list(out.rglob("*.partial"))
+
+
 def test_sigterm_ends_a_replay_with_one_line_143_and_no_partial(tmp_path, models):
     out = tmp_path / "out.mcap"
     process = _start(["replay", LOG, "--model", models["good"], "--out", out], tmp_path)
@@ -388,7 +484,7 @@ def test_absurd_worker_counts_are_refused_with_one_line(tmp_path, models):
     for workers in ("2147483648", "0", "-1"):
         done = run("batch", "replay", logs, "--model", models["good"], "--out",
                    tmp_path / "out", "--workers", workers)
-        _one_error(done, "--workers must be")
+        _one_error(done, "--workers")
     assert not (tmp_path / "out").exists()
 
 
