@@ -313,8 +313,10 @@ def _wilcoxon_line(rows: dict[str, Any], horizon: str) -> str:
     tests = rows[pooled][horizon].get("wilcoxon")
     if not tests:
         return ""
+    seeds = (", LSTM seeds averaged" if any("lstm" in (t["a"], t["b"]) for t in tests)
+             else "")
     return (f"Wilcoxon signed-rank ({pooled}, two-sided, paired by trajectory and "
-            "coordinate, LSTM seeds averaged): " + "; ".join(
+            f"coordinate{seeds}): " + "; ".join(
                 f"{METHOD_LABELS[t['a']]} vs {METHOD_LABELS[t['b']]} p = {_p(t['p_value'])}"
                 f" (n = {t['n']})"
                 + (f" (lower: {METHOD_LABELS[t['better']]})" if t.get("better") in METHOD_LABELS
