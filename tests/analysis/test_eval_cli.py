@@ -32,7 +32,7 @@ def test_prints_both_tables_and_the_predictions_ahead(evaluated):
     text, _ = evaluated
     for title in ("Table S1 (bottle_reaching)", "Table S1 (box_handling)",
                   "Table S2 (bottle_reaching)", "Table S2 (all)", "1s ahead", "2s ahead",
-                  "Mann-Whitney", "Delay sweep"):
+                  "Mann-Whitney", "Wilcoxon signed-rank", "Delay sweep"):
         assert title in text
     assert "r_hand_x" in text and "1/2 motion" in text and "no compensation" in text
 
@@ -66,9 +66,15 @@ def test_markdown_and_csv_reports(evaluated):
     _, out = evaluated
     markdown = (out / "report.md").read_text()
     assert "### Table S1 (box_handling)" in markdown and "| r_hand_x | cm |" in markdown
+    assert "Mann-Whitney U (hands" in markdown and "Wilcoxon signed-rank (hands" in markdown
     rows = list(csv.DictReader(io.StringIO((out / "report.csv").read_text())))
     tables = {r["table"] for r in rows}
-    assert {"s1", "s2", "ahead", "ahead_test", "sweep"} <= tables
+    assert {"s1", "s2", "ahead", "ahead_test", "ahead_paired_test", "sweep"} <= tables
+    report = json.loads((out / "report.json").read_text())
+    cell = report["ahead"]["all"]["hands"]["1s"]
+    assert len(cell["wilcoxon"]) == len(cell["mann_whitney"]) >= 3  # both kept, side by side
+    assert all(t["n"] == cell["methods"]["promp"]["n"] for t in cell["wilcoxon"]
+               if "lstm" not in (t["a"], t["b"]))
     assert all(r["mean"] for r in rows if r["table"] == "s2")
 
 
