@@ -17,8 +17,9 @@ Times are thread CPU times on one core (the process is pinned), medians over the
 Run: ``python benchmarks/bench_control.py`` (``--quick`` for 400 ticks, pink 200).
 
 Measured on 15 Dec on the 2-core machine: 73-77 us per tick (before the active-set step:
-100 us), 98 us with proxsuite only, pink's default task set 467 us. See
-docs/performance.md and docs/controller.md (Speed) for the like-for-like figures.
+100 us), 98 us with proxsuite only, pink's default task set 467 us. On 19 Dec, on a host
+at load 8-10 (every time ~2x): ours 161-163 us, pink on S1's rows 6.7-7.5x slower with
+proxqp, 3.7-4.5x with daqp. See docs/performance.md and docs/controller.md (Speed).
 """
 
 from __future__ import annotations
