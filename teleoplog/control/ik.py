@@ -32,6 +32,7 @@ NaN.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -47,7 +48,7 @@ from teleoplog.control.qp import DenseQP, QPSolution
 from teleoplog.control.robot import REPORTED_FRAMES, RobotModel
 from teleoplog.control.support_limit import SupportPolygonLimit
 from teleoplog.control.support_polygon import SupportPolygon
-from teleoplog.control.tasks import ChannelTask, S1Tasks, s1_tasks
+from teleoplog.control.tasks import ChannelTask, FramePositionTask, S1Tasks, s1_tasks
 from teleoplog.errors import ConfigError
 
 RELAXATION_LEVELS: dict[str, tuple[tuple[str, ...], ...]] = {
@@ -133,18 +134,37 @@ class IKResult:
 
 
 def achieved_reference(robot: RobotModel, q: np.ndarray) -> np.ndarray:
-    """Forward kinematics of q on REFERENCE_CHANNELS, by S1's tasks (a fresh computation)."""
+    """Forward kinematics of q on REFERENCE_CHANNELS, each channel read as S1's task on it
+    reads it (the CoM, a frame's world position, a joint), on ``robot.data``."""
+    model, data = robot.model, robot.data
+    com = pin.centerOfMass(model, data, q)  # also runs forward kinematics
+    pin.updateFramePlacements(model, data)
+    values = []
+    for source, index, axis in _reference_sources(robot):
+        if source == "com":
+            values.append(com[axis])
+        elif source == "frame":
+            values.append(data.oMf[index].translation[axis])
+        else:
+            values.append(q[index])
+    return np.array(values)
+
+
+@functools.lru_cache(maxsize=8)
+def _reference_sources(robot: RobotModel) -> tuple[tuple[str, int, int], ...]:
+    """(source, frame id or q index, axis) of each of REFERENCE_CHANNELS, from S1's tasks."""
     tasks = s1_tasks(robot, IKConfig())
-    kinematics = Kinematics(robot, tasks.frames)
+    sources: dict[str, tuple[str, int, int]] = {}
     for task in (*tasks.equalities, *tasks.costs):
-        task.bind(kinematics)
-    kinematics.update(np.asarray(q, dtype=np.float64))
-    values = np.concatenate([
-        *(t.achieved(kinematics) for t in (*tasks.equalities, *tasks.costs)),
-        tasks.posture.achieved(kinematics.q),
-    ])
-    position = {c: i for i, c in enumerate(tasks.channels)}
-    return values[[position[c] for c in REFERENCE_CHANNELS]]
+        for k, channel in enumerate(task.channels):
+            axis = task.axes.start + k
+            if isinstance(task, FramePositionTask):
+                sources[channel] = ("frame", robot.frame_id(task.frame), axis)
+            else:
+                sources[channel] = ("com", 0, axis)
+    for channel, index in zip(tasks.posture.channels, tasks.posture.q_indices, strict=True):
+        sources[channel] = ("q", int(index), 0)
+    return tuple(sources[c] for c in REFERENCE_CHANNELS)
 
 
 def _blocks(sizes: Sequence[int], start: int = 0) -> list[slice]:
