@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import resource
 import time
 import warnings
 from collections import Counter
@@ -44,6 +45,11 @@ def sources(tmp_path_factory, bad_logs, models, human_logs, joint_logs) -> dict:
             "manifest": matrix.make_manifests(root / "golden", bad_logs["good"])}
 
 
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def test_every_numeric_option_is_a_shared_bounded_type():
     """A plain float or int option would take 1e308 or NaN: each has a documented range."""
     plain = [f"{name} {option}" for name, command in matrix.leaf_commands()
@@ -56,7 +62,7 @@ def test_bad_input_matrix(sources, tmp_path):
     cases = matrix.build_matrix(sources, tmp_path / "cases")
     assert len(cases) >= MIN_CASES, len(cases)
     assert {c.command for c in cases} == {name for name, _ in matrix.leaf_commands()}
-    began = time.monotonic()
+    began, cpu_before = time.monotonic(), _children_cpu()
     outcomes = run_cases(cases, tmp_path / "logs", jobs=min(2, os.cpu_count() or 1))
     seconds = time.monotonic() - began
     verdicts = [(o, judge(o)) for o in outcomes if not o.skipped]
@@ -70,6 +76,10 @@ def test_bad_input_matrix(sources, tmp_path):
         "tracebacks": sum("Traceback" in o.stderr for o in outcomes),
         "hangs": sum(o.hung for o in outcomes), "failures": len(failures),
         "seconds": round(seconds, 1),
+        "seconds_by_class": {k: round(sum(o.seconds for o in outcomes
+                                          if o.case.cause.startswith(k)), 1)
+                             for k in ("path", "content", "number", "spec", "out")},
+        "cpu_seconds_of_children": round(_children_cpu() - cpu_before, 1),
         "slowest": sorted(((round(o.seconds, 2), o.case.name) for o in outcomes),
                           reverse=True)[:5],
     }
