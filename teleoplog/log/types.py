@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import functools
 import os
+import struct
 from pathlib import Path
 from typing import Any
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from teleoplog.errors import SchemaError
+from teleoplog.errors import ConfigError, SchemaError
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 REFERENCE_VECTOR = "teleoplog_msgs/msg/ReferenceVector"
@@ -70,8 +71,14 @@ def message_class(typename: str) -> type:
 
 
 def serialize(message: Any, typename: str) -> bytes:
-    """CDR bytes of a message (rosbags)."""
-    return bytes(typestore().serialize_cdr(message, typename))
+    """CDR bytes of a message (rosbags); ConfigError when a field does not fit its CDR type
+    (the int32 seconds of a stamp past 2038), whichever code built the message."""
+    try:
+        return bytes(typestore().serialize_cdr(message, typename))
+    except struct.error as error:
+        raise ConfigError(f"a {typename} message holds a value out of range for its CDR type "
+                          f"({error}): a time stamp past 2038-01-19 03:14:07 UTC? (a ROS 2 "
+                          "builtin_interfaces/Time holds 32-bit seconds)") from None
 
 
 def deserialize(data: bytes, typename: str) -> Any:

@@ -132,3 +132,16 @@ def test_a_header_stamp_past_2038_is_a_clear_error_not_struct_error(tmp_path: Pa
     with pytest.raises(ConfigError, match="32-bit seconds"):
         write_reference_log(tmp_path / "late.mcap", np.array([2**31 * 10**9]),
                             np.zeros((1, len(REFERENCE_CHANNELS))))
+
+
+def test_a_message_whose_stamp_overflows_its_cdr_field_is_a_clear_error():
+    """Whatever code built the message (a time base added to its stamps, say), serializing
+    a second past 2038 into builtin_interfaces/Time is one ConfigError, not struct.error."""
+    from teleoplog.errors import ConfigError
+    from teleoplog.log import messages as m
+    from teleoplog.log import types as t
+
+    header = m.header(0)
+    header.stamp.sec = 2**31
+    with pytest.raises(ConfigError, match="past 2038-01-19"):
+        t.serialize(header, "std_msgs/msg/Header")
