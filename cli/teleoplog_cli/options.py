@@ -106,6 +106,8 @@ SECONDS_LIMIT = 3600.0
 DELAY_S = BoundedFloat(0.0, 60.0, "s")
 """A delay, a jitter buffer or a time constant: 0 to 60 s (a round trip far beyond any
 teleoperation; the tick loops' own limit is 24 h, :data:`teleoplog.timebase.MAX_SPAN_S`)."""
+TIME_OFFSET_S = BoundedFloat(-7 * 24 * 3600.0, 7 * 24 * 3600.0, "s")
+"""A time within a log, from its start (``--start``, ``--end``): a week either way."""
 INTERVAL_S = BoundedFloat(0.01, SECONDS_LIMIT, "s")
 """A period between two periodic actions (a HELLO, a flush): 10 ms to 1 h."""
 DURATION_S = BoundedFloat(0.001, 7 * 24 * 3600.0, "s")

@@ -87,9 +87,19 @@ def make_time_logs(folder: Path) -> dict[str, Path]:
                                              np.zeros((2, n)))}
     gap = np.concatenate([np.arange(50) * 10 * MS, 10**13 + np.arange(50) * 10 * MS])
     logs["gap"] = write_reference_log(folder / "gap.mcap", gap, ramp)
-    near_2038 = (2**31 - 1) * 10**9 - 10**9 + np.arange(100) * 10 * MS
-    logs["near_2038"] = write_reference_log(folder / "y2038.mcap", near_2038, ramp)
+    near_2038 = (2**31 - 1) * 10**9 - 10**9 + np.arange(100) * 10 * MS  # absolute
+    logs["near_2038"] = write_reference_log(folder / "y2038.mcap", near_2038 - _epoch_ns(), ramp)
     return logs
+
+
+def _epoch_ns() -> int:
+    """What the writer adds to the stamps it is given (the time base of issue 17, where
+    there is one; 0 where stamps are written as given)."""
+    try:
+        from teleoplog.log.time_base import SYNTHETIC_EPOCH_NS
+    except ImportError:
+        return 0
+    return int(SYNTHETIC_EPOCH_NS)
 
 
 def make_recording(path: Path, n: int = 50) -> Path:
@@ -246,12 +256,13 @@ PATH_ROLES_ONLY = {"folder", "csv", "bag", "log", "log-b"}
 
 def number_values(kind: click.ParamType) -> list[str]:
     """Values just outside, or far outside, a bounded option's documented range."""
+    if not isinstance(kind, BoundedInt | BoundedFloat):  # a plain type: no documented range
+        return ["nan", "inf", "1e308", "-1e308", "2147483648", "abc", ""]
     if isinstance(kind, BoundedInt):
         values = ["1.5", "abc", "", "1e3", "nan", str(kind.max + 1), str(kind.min - 1),
                   *(v for v in ("2147483648", "-2147483649", "18446744073709551616", "-1")
                     if not kind.min <= int(v) <= kind.max)]
     else:
-        assert isinstance(kind, BoundedFloat)
         values = ["nan", "inf", "-inf", "1e308", "-1e308", "1e999", "abc", "", "0x10",
                   f"{kind.high * 10:g}", f"{kind.low - 1:g}"]
         if kind.low_open:
@@ -297,7 +308,9 @@ SPEC_OPTIONS: dict[str, dict[str, str]] = {
 def leaf_commands() -> Iterator[tuple[str, click.Command]]:
     """Every runnable command of the CLI, by its full name (``batch replay``)."""
     def walk(prefix: str, group: click.Group) -> Iterator[tuple[str, click.Command]]:
-        for name, command in sorted(group.commands.items()):
+        context = click.Context(group)  # list_commands/get_command: a lazy group loads here
+        for name in sorted(group.list_commands(context)):
+            command = group.get_command(context, name)
             full = f"{prefix} {name}".strip()
             if isinstance(command, click.Group):
                 yield from walk(full, command)
@@ -318,10 +331,23 @@ def numeric_options(command: click.Command) -> list[tuple[str, click.ParamType]]
     return found
 
 
+def generic_entry(name: str, command: click.Command, s: dict) -> dict:
+    """A command the table does not know yet: the path classes at its first argument
+    (a log, as most commands read), its options with a good log there."""
+    words = name.split()
+    if not any(isinstance(p, click.Argument) and p.required for p in command.params):
+        return {"inputs": {}, "base": words}
+    log = str(s["log"]["good"])
+    return {"inputs": {"log": lambda p: [*words, p]}, "base": [*words, log]}
+
+
 def build_matrix(s: dict, workdir: Path) -> list[Case]:
     """Every case of the matrix; ``s`` holds the fixtures (see the test)."""
-    table = command_table(s)
     commands = dict(leaf_commands())
+    table = command_table(s)
+    for name, command in commands.items():
+        if name not in table:
+            table[name] = generic_entry(name, command, s)
     cases: list[Case] = []
 
     def add(name: str, argv: list[str], command: str, cause: str, fs: str | None = None

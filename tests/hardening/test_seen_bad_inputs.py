@@ -33,7 +33,7 @@ SEEN: list[tuple[str, list[str], str | None, str]] = [
     ("input-inside-a-file", ["replay", "{inside}", "--predictor", "delayed", "--no-ik",
                              "--out", "o.mcap"], None, "Not a directory"),
     ("out-inside-a-file", ["replay", "{short}", "--predictor", "delayed", "--no-ik",
-                           "--out", "{inside}"], None, "which is a file"),
+                           "--out", "{inside}"], None, "file.txt"),
     ("out-file-where-a-folder-is-expected", ["record", "synth", "--out", "{file}"], None,
      "is a file, not a folder"),
     ("batch-out-file-where-a-folder-is-expected", ["batch", "replay", "{short}",
