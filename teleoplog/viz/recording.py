@@ -11,7 +11,7 @@ import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
-os.environ.setdefault("RUST_LOG", "error")  # Rerun's warnings would add lines to an error
+os.environ.setdefault("RUST_LOG", "off")  # Rerun's log lines would add lines to an error
 import rerun as rr  # noqa: E402
 
 from teleoplog.channels import CARTESIAN_CHANNELS
@@ -164,12 +164,13 @@ def write_view(replay_log: Path, rrd: Path | None = None, *,
     try:
         try:
             recording.save(partial, default_blueprint=build_blueprint(channels, cameras))
-        except RuntimeError as error:  # Rerun's "Failed to create file" (e.g. under /proc)
+            recording.send_recording_name(replay_log.stem)
+            result = log_replay(recording, data, robot_model)
+            recording.flush()
+        except RuntimeError as error:  # Rerun's file sink: "Failed to create file" (under
+            # /proc), "File-writer thread shut down prematurely" (the disk filled up)
             raise ConfigError(f"cannot write the recording {rrd}: "
                               f"{str(error).splitlines()[0]}") from None
-        recording.send_recording_name(replay_log.stem)
-        result = log_replay(recording, data, robot_model)
-        recording.flush()
         recording.disconnect()
         os.replace(partial, rrd)
     except BaseException:

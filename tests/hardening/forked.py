@@ -8,8 +8,8 @@ timeout is killed with its process group and counted as a hang. Forking costs a 
 milliseconds where a fresh interpreter costs a second and a half: a thousand cases fit
 in CI's budget.
 
-A case may ask for its folder to be a read-only or a full file system: the child enters
-a mount namespace of its own (``unshare(CLONE_NEWNS)``, root only) and mounts a small
+A case may ask for its folder to be a read-only, a full or a small (64 KiB) file system:
+the child enters a mount namespace of its own (``unshare(CLONE_NEWNS)``, root only) and mounts a small
 tmpfs there, which vanishes with it. Where that is not allowed the case is skipped.
 """
 
@@ -44,7 +44,8 @@ MS_PRIVATE = 0x40000
 
 @dataclass
 class Case:
-    """One command line; ``fs`` is None, ``"readonly"`` or ``"full"`` (the case's folder)."""
+    """One command line; ``fs`` is None, ``"readonly"``, ``"full"`` or ``"small"`` (the
+    file system of the case's folder)."""
 
     name: str
     argv: list[str]
@@ -95,7 +96,7 @@ def _mount_tmpfs(folder: Path, kind: str) -> bool:
         return False
     if libc.mount(b"none", b"/", None, MS_REC | MS_PRIVATE, None) != 0:
         return False
-    flags = MS_RDONLY if kind == "readonly" else 0
+    flags = MS_RDONLY if kind == "readonly" else 0  # "small": 64 KiB, which fills up
     if libc.mount(b"tmpfs", os.fsencode(folder), b"tmpfs", flags, b"size=64k") != 0:
         return False
     if kind == "full":  # every block taken: the first write of an output fails

@@ -7,6 +7,7 @@ fixture; each test checks its own, and the word its error line must hold.
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -145,3 +146,41 @@ def test_a_message_whose_stamp_overflows_its_cdr_field_is_a_clear_error():
     header.stamp.sec = 2**31
     with pytest.raises(ConfigError, match="past 2038-01-19"):
         t.serialize(header, "std_msgs/msg/Header")
+
+
+def test_view_on_a_disk_that_fills_up_while_it_writes_is_one_line(tmp_path, outcomes):
+    """Rerun's file sink fails in the middle (a 64 KiB file system, not full at first):
+    one line and exit 2, not a RuntimeError traceback. Run as a real subprocess: a Rerun
+    recording in a forked child of a process that loaded Rerun can hang on that error."""
+    import json
+    import subprocess
+    import sys
+
+    from tests.hardening.forked import _mount_tmpfs
+    from tests.hardening.inputs import cli_env
+
+    folder, report = tmp_path / "small", tmp_path / "report.json"
+    folder.mkdir()
+    replayed = outcomes["rrd-under-proc"].case.argv[1]
+    pid = os.fork()
+    if pid == 0:
+        code = 0
+        try:
+            if not _mount_tmpfs(folder, "small"):
+                code = 77
+            else:
+                done = subprocess.run([sys.executable, "-m", "teleoplog_cli", "view", replayed,
+                                       "--rrd", str(folder / "v.rrd")], capture_output=True,
+                                      text=True, timeout=60, env=cli_env())
+                report.write_text(json.dumps([done.returncode, done.stderr]))
+        except BaseException:
+            code = 1
+        os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    if os.WEXITSTATUS(status) == 77:
+        pytest.skip("no mount namespace here (needs root)")
+    assert os.WEXITSTATUS(status) == 0
+    returncode, stderr = json.loads(report.read_text())
+    assert returncode == 2, stderr
+    assert "Traceback" not in stderr and stderr.count("\n") == 1, stderr
+    assert stderr.startswith("teleoplog: error: cannot write the recording"), stderr
