@@ -9,8 +9,8 @@ milliseconds where a fresh interpreter costs a second and a half: a thousand cas
 in CI's budget.
 
 A case may ask for its folder to be a read-only, a full or a small (64 KiB) file system:
-the child enters a mount namespace of its own (``unshare(CLONE_NEWNS)``, root only) and mounts a small
-tmpfs there, which vanishes with it. Where that is not allowed the case is skipped.
+the child enters a mount namespace of its own (``unshare(CLONE_NEWNS)``, root only) and
+mounts a small tmpfs there, which vanishes with it. Where that is not allowed the case is skipped.
 """
 
 from __future__ import annotations
