@@ -7,6 +7,7 @@ fixture; each test checks its own, and the word its error line must hold.
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -33,7 +34,7 @@ SEEN: list[tuple[str, list[str], str | None, str]] = [
     ("input-inside-a-file", ["replay", "{inside}", "--predictor", "delayed", "--no-ik",
                              "--out", "o.mcap"], None, "Not a directory"),
     ("out-inside-a-file", ["replay", "{short}", "--predictor", "delayed", "--no-ik",
-                           "--out", "{inside}"], None, "which is a file"),
+                           "--out", "{inside}"], None, "file.txt"),
     ("out-file-where-a-folder-is-expected", ["record", "synth", "--out", "{file}"], None,
      "is a file, not a folder"),
     ("batch-out-file-where-a-folder-is-expected", ["batch", "replay", "{short}",
@@ -132,3 +133,54 @@ def test_a_header_stamp_past_2038_is_a_clear_error_not_struct_error(tmp_path: Pa
     with pytest.raises(ConfigError, match="32-bit seconds"):
         write_reference_log(tmp_path / "late.mcap", np.array([2**31 * 10**9]),
                             np.zeros((1, len(REFERENCE_CHANNELS))))
+
+
+def test_a_message_whose_stamp_overflows_its_cdr_field_is_a_clear_error():
+    """Whatever code built the message (a time base added to its stamps, say), serializing
+    a second past 2038 into builtin_interfaces/Time is one ConfigError, not struct.error."""
+    from teleoplog.errors import ConfigError
+    from teleoplog.log import messages as m
+    from teleoplog.log import types as t
+
+    header = m.header(0)
+    header.stamp.sec = 2**31
+    with pytest.raises(ConfigError, match="past 2038-01-19"):
+        t.serialize(header, "std_msgs/msg/Header")
+
+
+def test_view_on_a_disk_that_fills_up_while_it_writes_is_one_line(tmp_path, outcomes):
+    """Rerun's file sink fails in the middle (a 64 KiB file system, not full at first):
+    one line and exit 2, not a RuntimeError traceback. Run as a real subprocess: a Rerun
+    recording in a forked child of a process that loaded Rerun can hang on that error."""
+    import json
+    import subprocess
+    import sys
+
+    from tests.hardening.forked import _mount_tmpfs
+    from tests.hardening.inputs import cli_env
+
+    folder, report = tmp_path / "small", tmp_path / "report.json"
+    folder.mkdir()
+    replayed = outcomes["rrd-under-proc"].case.argv[1]
+    pid = os.fork()
+    if pid == 0:
+        code = 0
+        try:
+            if not _mount_tmpfs(folder, "small"):
+                code = 77
+            else:
+                done = subprocess.run([sys.executable, "-m", "teleoplog_cli", "view", replayed,
+                                       "--rrd", str(folder / "v.rrd")], capture_output=True,
+                                      text=True, timeout=60, env=cli_env())
+                report.write_text(json.dumps([done.returncode, done.stderr]))
+        except BaseException:
+            code = 1
+        os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    if os.WEXITSTATUS(status) == 77:
+        pytest.skip("no mount namespace here (needs root)")
+    assert os.WEXITSTATUS(status) == 0
+    returncode, stderr = json.loads(report.read_text())
+    assert returncode == 2, stderr
+    assert "Traceback" not in stderr and stderr.count("\n") == 1, stderr
+    assert stderr.startswith("teleoplog: error: cannot write the recording"), stderr

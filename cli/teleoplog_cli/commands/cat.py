@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 from pathlib import Path
 
 import click
+
+from teleoplog_cli.options import NON_NEGATIVE_COUNT, TIME_OFFSET_S
 
 
 def _topic_list(values: tuple[str, ...]) -> list[str] | None:
@@ -16,23 +17,17 @@ def _topic_list(values: tuple[str, ...]) -> list[str] | None:
     return names or None
 
 
-def _seconds(value: float | None, what: str) -> float | None:
-    if value is not None and not math.isfinite(value):
-        raise click.BadParameter(f"{what} must be a finite number of seconds, not {value}")
-    return value
-
-
 @click.command()
 @click.argument("log", type=click.Path(path_type=Path))
 @click.option("--topics", "topics", multiple=True, metavar="TOPIC[,TOPIC...]",
               help="Only these topics (repeat or separate by commas); default: all.")
-@click.option("--start", type=float, default=None, metavar="S",
+@click.option("--start", type=TIME_OFFSET_S, default=None, metavar="S",
               help="First log time, in seconds from the log's first message (inclusive).")
-@click.option("--end", type=float, default=None, metavar="S",
+@click.option("--end", type=TIME_OFFSET_S, default=None, metavar="S",
               help="Last log time, in seconds from the log's first message (inclusive).")
 @click.option("--json", "as_json", is_flag=True,
               help="One JSON object a line: topic, log_time (ns), type, fields.")
-@click.option("--limit", type=click.IntRange(min=0), default=None,
+@click.option("--limit", type=NON_NEGATIVE_COUNT, default=None,
               help="Stop after this many messages.")
 def cat(log: Path, topics: tuple[str, ...], start: float | None, end: float | None,
         as_json: bool, limit: int | None) -> None:
@@ -45,8 +40,6 @@ def cat(log: Path, topics: tuple[str, ...], start: float | None, end: float | No
     from teleoplog.log.reader import LogReader
     from teleoplog.timebase import NS_PER_S
 
-    _seconds(start, "--start")
-    _seconds(end, "--end")
     if start is not None and end is not None and end < start:
         raise click.BadParameter(f"--end {end} is before --start {start}")
     reader = LogReader(log)
