@@ -147,7 +147,7 @@ def test_cat_prints_readable_text(foreign: Path) -> None:
 
 @pytest.mark.parametrize(("args", "word"), [
     (["--topics", "/nowhere"], "no topic '/nowhere'"),
-    (["--start", "nan"], "finite"),
+    (["--start", "nan"], "outside the range"),
     (["--start", "2", "--end", "1"], "before --start"),
     (["--limit", "-1"], "-1"),
 ])
