@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from teleoplog.analysis.results import ResultsConfig, _recognition_window_s
+from teleoplog.analysis.results import ResultsConfig
 from teleoplog.demo import _in_turn
+from teleoplog.prediction import PredictorConfig
 from teleoplog.replay.config import ReplayConfig
 
 
@@ -15,8 +16,13 @@ def test_results_replays_use_the_preset_and_say_its_recognition_window(tmp_path)
     assert ResultsConfig.quick(tmp_path, tmp_path, preset="paper").replay == \
         ReplayConfig.preset("paper", ik=False)
     assert ResultsConfig(tmp_path, tmp_path).replay == ReplayConfig()
-    assert _recognition_window_s(paper) == 1.0
-    assert _recognition_window_s(ResultsConfig(tmp_path, tmp_path)) == 0.5
+
+    def window_s(config: ResultsConfig) -> float:
+        options = config.replay.predictor_options
+        return PredictorConfig(**options).recognition_window_ns / 1e9
+
+    assert window_s(paper) == 1.0
+    assert window_s(ResultsConfig(tmp_path, tmp_path)) == 0.5
 
 
 def test_demo_limit_takes_motions_from_each_task_in_turn():

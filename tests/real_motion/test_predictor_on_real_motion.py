@@ -18,7 +18,8 @@ import pytest
 
 from teleoplog.analysis.forecast import ProMPForecaster
 from teleoplog.analysis.motions import load_test_motions
-from teleoplog.analysis.portions import PORTIONS, portion_errors
+from teleoplog.analysis.portions import portion_errors
+from teleoplog.analysis.tables import TABLE_S1_PORTIONS as PORTIONS
 from teleoplog.channels import HAND_CHANNELS
 from teleoplog.promp.model import ProMPModel
 from teleoplog.replay.api import replay_log
