@@ -75,7 +75,7 @@ from teleoplog.promp.time_modulation import (
     discrete_alpha,
     likelihood_alpha,
 )
-from teleoplog.promp.transitions import Event, Situation, next_event
+from teleoplog.promp.transitions import PRESCIENT, RECOGNISING, Event, Situation, next_event
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
@@ -180,6 +180,7 @@ class PrescientPredictor:
                                          all_alphas.max() * CONTINUOUS_SPAN, INSIDE_GRID_POINTS)
         self.filter = ObservationFilter(len(self.channels))
         self._ones = np.ones(len(self.channels))
+        self._silence_limit_ns = max(config.horizon_ticks * TICK_NS, config.rest_duration_ns)
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -203,8 +204,7 @@ class PrescientPredictor:
         predicted motion hands back to the delayed signal: the horizon's span, which S26
         gives the controller for the ticks without a new reference, and at least a rest
         (``rest_duration_ns``)."""
-        config = self.config
-        return max(config.horizon_ticks * TICK_NS, config.rest_duration_ns)
+        return self._silence_limit_ns
 
     @property
     def counters(self) -> ObservationCounters:
@@ -254,7 +254,7 @@ class PrescientPredictor:
         if stamp < motion.onset_ns:
             earlier = [s for s in moving if s < motion.onset_ns
                        and (self._idle_from_ns is None or s > self._idle_from_ns)]
-            if earlier and self.mode is Mode.RECOGNISING:            # EARLIER_ONSET
+            if earlier and self.mode is RECOGNISING:                 # EARLIER_ONSET
                 self._start_motion(min(earlier), motion.last_moving_ns, motion)
             return
         self._add_observation(motion, stamp, values)
@@ -284,7 +284,7 @@ class PrescientPredictor:
         motion.values.append(values)
         since_onset = stamp - motion.onset_ns
         self._distances.add(since_onset, values)
-        if self.mode is Mode.PRESCIENT:
+        if self.mode is PRESCIENT:
             reading = self._reading(motion)
             motion.posterior.condition(reading.basis.row(since_onset), values)  # S19-S23
             if self._fallback_index.size:                                   # S29's trigger
@@ -376,22 +376,31 @@ class PrescientPredictor:
         mode = self.mode
         pause = latest - motion.last_moving_ns
         phase = 0.0
-        if mode is Mode.PRESCIENT:
+        if mode is PRESCIENT:
             task = self.model.tasks[motion.task_index]
             phase = phase_of(latest - motion.onset_ns, motion.alpha, task.mean_duration_ns)
-        return Situation(
-            mode=mode, resting=pause >= self.config.rest_duration_ns, pause_ns=pause,
-            moved=mode is not Mode.RECOGNISING or self._has_moved(motion),
-            window_ns=latest - motion.onset_ns, n_observations=len(motion.stamps),
-            diverged=motion.diverged, silence_ns=now_ns - self._last_arrival_ns,
-            silence_limit_ns=self.silence_limit_ns, phase=phase,
-            since_refit_ns=latest - motion.last_refit_ns, blending=self._blend is not None)
+        return Situation(  # positional: a tick's cost (the fields in order)
+            mode,                                                   # mode
+            pause >= self.config.rest_duration_ns,                  # resting
+            pause,                                                  # pause_ns
+            mode is not RECOGNISING or self._has_moved(motion),     # moved
+            latest - motion.onset_ns,                               # window_ns
+            len(motion.stamps),                                     # n_observations
+            motion.diverged,                                        # diverged
+            now_ns - self._last_arrival_ns,                         # silence_ns
+            self._silence_limit_ns,                                 # silence_limit_ns
+            phase,                                                  # phase
+            latest - motion.last_refit_ns,                          # since_refit_ns
+            self._blend is not None)                                # blending
 
     def _update_mode(self, now_ns: int, tau_b_ns: int) -> None:
         """The event of this tick (:func:`~teleoplog.promp.transitions.next_event`), acted on."""
         if self._motion is None:
             return
-        match next_event(self._situation(now_ns), self.config):
+        event = next_event(self._situation(now_ns), self.config)
+        if event is None:
+            return
+        match event:
             case Event.TWITCH_ENDED | Event.HANDED_BACK | Event.FALLBACK_ENDED:
                 self._end_motion()
             case Event.WINDOW_FULL:
@@ -578,7 +587,7 @@ class PrescientPredictor:
         delayed = self.filter.latest.values
         horizon_ticks = self.config.horizon_ticks
         samples = predicted = None
-        if self.mode is Mode.PRESCIENT:
+        if self.mode is PRESCIENT:
             samples = self._predict(now_ns, tau_b_ns)
             predicted = samples[0].copy()
         state = self._blend
@@ -614,7 +623,7 @@ class PrescientPredictor:
             task = None if motion.task_index is None else self.model.tasks[motion.task_index].name
             alpha = motion.alpha
             distances = self._distances.as_dict()
-        return PredictorOutput(
+        return PredictorOutput(  # mode: the plain string (``_value_``: ``.value`` is slower)
             reference=reference, delayed=delayed.copy(), predicted=predicted, horizon=horizon,
-            mode=self.mode.value, task=task, task_distances=distances, alpha=alpha, beta=beta,
+            mode=self.mode._value_, task=task, task_distances=distances, alpha=alpha, beta=beta,
             tau_f_ns=self.filter.tau_f_ns, tau_b_ns=tau_b_ns)

@@ -32,6 +32,11 @@ from enum import StrEnum
 
 from teleoplog.prediction import Mode, PredictorConfig
 
+IDLE, DELAYED, RECOGNISING, PRESCIENT, FALLBACK = (
+    Mode.IDLE, Mode.DELAYED, Mode.RECOGNISING, Mode.PRESCIENT, Mode.FALLBACK)
+"""The modes as module names, for the per-tick comparisons: a member looked up on the Enum
+class costs about 10 times a global name."""
+
 
 class Event(StrEnum):
     """What makes the predictor change (or re-check) its mode."""
@@ -133,14 +138,14 @@ def next_event(situation: Situation, config: PredictorConfig) -> Event | None:
     stream, which wins over the motion's end and a refit.
     """
     s = situation
-    if s.mode is Mode.RECOGNISING:
+    if s.mode is RECOGNISING:
         if s.resting and (s.pause_ns >= config.max_pause_ns or not s.moved):
             return Event.TWITCH_ENDED
         if (s.window_ns >= config.recognition_window_ns
                 and s.n_observations >= config.min_recognition_observations):
             return Event.WINDOW_FULL
         return None
-    if s.mode is Mode.PRESCIENT:
+    if s.mode is PRESCIENT:
         if s.diverged:
             return Event.DIVERGED
         if config.silent_stream_hand_back and s.silence_ns > s.silence_limit_ns:
@@ -151,8 +156,8 @@ def next_event(situation: Situation, config: PredictorConfig) -> Event | None:
                 and s.since_refit_ns >= config.refit_interval_ns):
             return Event.REFIT_DUE
         return None
-    if s.mode is Mode.DELAYED and not s.blending:
+    if s.mode is DELAYED and not s.blending:
         return Event.HANDED_BACK
-    if s.mode is Mode.FALLBACK and s.resting and not s.blending:
+    if s.mode is FALLBACK and s.resting and not s.blending:
         return Event.FALLBACK_ENDED
     return None
