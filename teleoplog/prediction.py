@@ -47,6 +47,10 @@ class Mode(StrEnum):
 
 
 MODES = tuple(m.value for m in Mode)
+IDLE, DELAYED, RECOGNISING, PRESCIENT, FALLBACK = (
+    Mode.IDLE, Mode.DELAYED, Mode.RECOGNISING, Mode.PRESCIENT, Mode.FALLBACK)
+"""The modes as module names, for the per-tick comparisons: a member looked up on the Enum
+class costs about 10 times a global name."""
 
 
 @dataclass

@@ -53,6 +53,8 @@ from teleoplog.blend import PolicyBlend
 from teleoplog.channels import HAND_CHANNELS
 from teleoplog.errors import ConfigError
 from teleoplog.prediction import (
+    PRESCIENT,
+    RECOGNISING,
     Mode,
     Observation,
     ObservationCounters,
@@ -75,7 +77,7 @@ from teleoplog.promp.time_modulation import (
     discrete_alpha,
     likelihood_alpha,
 )
-from teleoplog.promp.transitions import PRESCIENT, RECOGNISING, Event, Situation, next_event
+from teleoplog.promp.transitions import Event, Situation, next_event
 from teleoplog.promp.units import cartesian_mask
 from teleoplog.timebase import NS_PER_S, TICK_NS
 

@@ -30,12 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from teleoplog.prediction import Mode, PredictorConfig
-
-IDLE, DELAYED, RECOGNISING, PRESCIENT, FALLBACK = (
-    Mode.IDLE, Mode.DELAYED, Mode.RECOGNISING, Mode.PRESCIENT, Mode.FALLBACK)
-"""The modes as module names, for the per-tick comparisons: a member looked up on the Enum
-class costs about 10 times a global name."""
+from teleoplog.prediction import DELAYED, FALLBACK, PRESCIENT, RECOGNISING, Mode, PredictorConfig
 
 
 class Event(StrEnum):
