@@ -94,3 +94,7 @@ def test_no_import_circle_through(package):
     involved = [c for c in circles(import_graph())
                 if any(m == package or m.startswith(package + ".") for m in c)]
     assert involved == []
+
+
+def test_no_import_circle_anywhere_in_the_package():
+    assert circles(import_graph()) == []

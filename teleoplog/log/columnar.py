@@ -23,9 +23,9 @@ from __future__ import annotations
 import copy
 import dataclasses
 import numbers
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -33,8 +33,22 @@ from teleoplog.errors import LogFormatError, SchemaError
 from teleoplog.log import types as t
 from teleoplog.log.messages import stamp_to_ns
 
-if TYPE_CHECKING:
-    from teleoplog.log.reader import LogReader
+
+class _TopicCount(Protocol):
+    count: int
+
+
+class MessageSource(Protocol):
+    """What the columns are read from: the part of :class:`teleoplog.log.reader.LogReader`
+    this module uses (it never imports the reader, which imports it: it is handed one)."""
+
+    epoch_ns: int
+
+    def topics(self) -> Mapping[str, _TopicCount]: ...
+    def topic_type(self, topic: str) -> str: ...
+    def uses_project_type(self, topic: str) -> bool: ...
+    def decode(self, topic: str, payload: bytes) -> Any: ...
+    def batches(self, topic: str) -> Iterator[tuple[np.ndarray, list[bytes]]]: ...
 
 
 @dataclass(frozen=True)
@@ -95,7 +109,7 @@ _SCALAR_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 
 
-def _read_tf_topic(reader: LogReader, topic: str) -> Columns:
+def _read_tf_topic(reader: MessageSource, topic: str) -> Columns:
     """TFMessage as columns ``<child>.x .. <child>.qw``, one row per message.
 
     Every message must carry the same child frames in the same order (what teleoplog
@@ -144,7 +158,7 @@ def _get(msg: Any, dotted: str) -> Any:
     return msg
 
 
-def read_columns(reader: LogReader, topic: str, field: str | None = None) -> Columns:
+def read_columns(reader: MessageSource, topic: str, field: str | None = None) -> Columns:
     """Read ``topic`` as columns (fast for JointState, ReferenceVector and Packet arrays).
 
     ``field`` picks what to read: ``position`` / ``velocity`` / ``effort`` of a
@@ -175,7 +189,7 @@ def read_columns(reader: LogReader, topic: str, field: str | None = None) -> Col
     return read_generic_columns(reader, topic, field)
 
 
-def _read_scalar_topic(reader: LogReader, topic: str, fields: tuple[str, ...]) -> Columns:
+def _read_scalar_topic(reader: MessageSource, topic: str, fields: tuple[str, ...]) -> Columns:
     stamps: list[int] = []
     rows: list[list[float]] = []
     log_times = []
@@ -273,7 +287,7 @@ class _Rows:
                        self.log_times[:n].copy())
 
 
-def _read_array_topic(reader: LogReader, topic: str, typename: str,
+def _read_array_topic(reader: MessageSource, topic: str, typename: str,
                       spec: _ArraySpec) -> Columns:
     """A float64 array field of every message, chunk by chunk into preallocated arrays.
 
@@ -339,7 +353,7 @@ def _read_array_topic(reader: LogReader, topic: str, typename: str,
     return _in_log_time_order(out.columns(names or ()))
 
 
-def _template(reader: LogReader, topic: str, typename: str, spec: _ArraySpec, payload: bytes,
+def _template(reader: MessageSource, topic: str, typename: str, spec: _ArraySpec, payload: bytes,
               names: tuple[str, ...], width: int) -> tuple[_Layout | None, np.ndarray]:
     """The byte layout of the payloads of one length (None: decode them one by one)."""
     template = reader.decode(topic, payload)
@@ -432,7 +446,7 @@ def leaves(msg: Any, field: str | None) -> tuple[list[str], list[float]]:
     return names, values
 
 
-def read_generic_columns(reader: LogReader, topic: str, field: str | None) -> Columns:
+def read_generic_columns(reader: MessageSource, topic: str, field: str | None) -> Columns:
     """``topic`` as columns of the numbers under ``field`` (None: every number outside
     arrays, whose lengths may vary), message by message."""
     typename = reader.topic_type(topic) or "untyped"
