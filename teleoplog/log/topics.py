@@ -45,10 +45,17 @@ OPERATOR_FEEDBACK = "/operator/feedback"
 channel and the jitter buffer; stamp = operator clock at display time."""
 
 TF = "/tf"
-"""TFMessage. Robot frames (root_link, hands, head, soles) in the world frame."""
+"""TFMessage. The robot's moving links at each tick: ``world`` -> ``root_link`` (the
+floating base), then every driven joint's parent link -> child link (the URDF's joints,
+by pinocchio; teleoplog.control.link_tree). Logs of earlier versions held six frames
+(root_link, hands, head, soles) each parented to ``world``."""
 
 TF_STATIC = "/tf_static"
-"""TFMessage. Transforms that do not change (as ROS publishes them; bag imports)."""
+"""TFMessage. Transforms that do not change: the URDF's fixed joints (once, at the first
+tick), as ROS publishes them; bag imports copy theirs."""
+
+ROBOT_DESCRIPTION = "/robot_description"
+"""std_msgs/String. The robot's URDF, its meshes by ``file://`` URIs (once, first tick)."""
 
 CAMERA_PREFIX = "/robot/camera"
 """CompressedImage topics ``/robot/camera/<name>/compressed`` (simulated robot side)."""

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from teleoplog.control.link_tree import link_tree
+from teleoplog.control.robot import BASE_FRAME
 from teleoplog.log import LogWriter
 from teleoplog.log import messages as m
 from teleoplog.log import time_base as tb
@@ -52,7 +54,7 @@ def merged_records(result: ReplayResult) -> Iterator[Record]:
     """Every message of a replay output, in log-time order."""
     streams = [_operator_reference(result), _received_packets(result), _tick_records(result),
                _undelayed(result), _feedback(result), *_camera_frames(result),
-               *_markers(result)]
+               *_markers(result), _robot(result)]
     return heapq.merge(*streams, key=lambda record: record[0])
 
 
@@ -139,10 +141,26 @@ def _tick_records(result: ReplayResult) -> Iterator[Record]:
                 left_contact_force=float(ticks.contact_forces[i, 0]),
                 right_contact_force=float(ticks.contact_forces[i, 1]),
                 relaxed_constraints=list(ticks.relaxed[i]))
-        if ticks.frames:
-            transforms = [m.transform_stamped(now, "world", name, xyz[i], quat[i])
-                          for name, (xyz, quat) in ticks.frames.items()]
-            yield now, tp.TF, t.TF_MESSAGE, m.tf_message(transforms)
+
+
+def _robot(result: ReplayResult) -> Iterator[Record]:
+    """The robot for viewers: its URDF and fixed links once, the moving links each tick."""
+    ticks = result.ticks
+    if ticks.joint_positions is None or BASE_FRAME not in ticks.frames or not len(ticks.tick_ns):
+        return
+    tree = link_tree(result.config.robot_model)
+    first = int(ticks.tick_ns[0])
+    yield first, tp.ROBOT_DESCRIPTION, t.STRING, t.message_class(t.STRING)(data=tree.description)
+    yield first, tp.TF_STATIC, t.TF_MESSAGE, m.tf_message(
+        [m.transform_stamped(first, parent, child, xyz, quat)
+         for parent, child, xyz, quat in tree.static_transforms()])
+    base_xyz, base_quat = ticks.frames[BASE_FRAME]
+    xyz, quat = tree.trajectory(base_xyz, base_quat, ticks.joint_names, ticks.joint_positions)
+    pairs = tree.frame_pairs()
+    for i, now in enumerate(ticks.tick_ns.tolist()):
+        yield now, tp.TF, t.TF_MESSAGE, m.tf_message(
+            [m.transform_stamped(now, parent, child, xyz[i, k], quat[i, k])
+             for k, (parent, child) in enumerate(pairs)])
 
 
 def _undelayed(result: ReplayResult) -> Iterator[Record]:

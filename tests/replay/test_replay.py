@@ -18,7 +18,8 @@ from teleoplog_cli.main import cli
 REPLAY_TOPICS = {tp.OPERATOR_REFERENCE, tp.RECEIVED_PACKETS, tp.PREDICTOR_STATE,
                  tp.PREDICTOR_DELAYED, tp.PREDICTOR_PREDICTED, tp.CONTROLLER_REFERENCE,
                  tp.ROBOT_ACHIEVED, tp.OPERATOR_FEEDBACK, tp.ROBOT_JOINT_STATES, tp.TF,
-                 tp.ROBOT_STATUS, tp.ROBOT_UNDELAYED, tp.MARKERS_TF}
+                 tp.ROBOT_STATUS, tp.ROBOT_UNDELAYED, tp.MARKERS_TF, tp.TF_STATIC,
+                 tp.ROBOT_DESCRIPTION}
 
 
 @pytest.fixture(scope="module")

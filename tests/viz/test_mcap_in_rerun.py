@@ -1,4 +1,5 @@
-"""A replay output opens in Rerun as MCAP as it is: joint states as scalars, /tf as transforms."""
+"""A replay output opens in Rerun as MCAP as it is: joint states as scalars, /tf as the link
+tree."""
 
 from __future__ import annotations
 
@@ -32,14 +33,15 @@ def test_joint_states_are_decoded_as_named_scalars(replay_ik, reader_ik):
     assert tuple(names[0]) == joints.names
 
 
-def test_tf_is_decoded_as_world_transforms(replay_ik, reader_ik):
+def test_tf_is_decoded_as_the_link_tree(replay_ik, reader_ik):
     frames = reader_ik.columns(tp.TF)
     children = [name.removesuffix(".x") for name in frames.names if name.endswith(".x")]
     reader = rr.chunk.McapReader(replay_ik, include_topic_regex=["^/tf$"])
     _, parents = _rows(reader, tp.TF, "Transform3D:parent_frame")
     _, child = _rows(reader, tp.TF, "Transform3D:child_frame")
     _, xyz = _rows(reader, tp.TF, "Transform3D:translation")
-    assert {p[0] for p in parents} == {"world"}
+    by_child = dict(zip((c[0] for c in child), (p[0] for p in parents), strict=True))
+    assert by_child["root_link"] == "world" and by_child["r_hip_1"] == "root_link"
     assert len(child) == len(frames.stamps_ns) * len(children)
     first = {c[0]: np.array(t[0]) for c, t in zip(child[:len(children)], xyz, strict=False)}
     for name in children:

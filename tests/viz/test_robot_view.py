@@ -79,17 +79,32 @@ def _world_pose(edges, frame: str) -> tuple[np.ndarray, Rotation]:
     return position, rotation
 
 
+def _log_world_pose(reader, row: int, frame: str) -> tuple[np.ndarray, Rotation]:
+    """A frame's world pose in the log: /tf's row-th message composed with /tf_static."""
+    links = {}
+    for topic, index in ((tp.TF_STATIC, 0), (tp.TF, row)):
+        message = reader.decode(topic, reader.raw(topic)[1][index])
+        for tf in message.transforms:
+            t, r = tf.transform.translation, tf.transform.rotation
+            links[tf.child_frame_id] = (tf.header.frame_id, np.array([t.x, t.y, t.z]),
+                                        Rotation.from_quat([r.x, r.y, r.z, r.w]))
+    position, rotation = np.zeros(3), Rotation.identity()
+    while frame in links:
+        parent, t, r = links[frame]
+        position, rotation = t + r.apply(position), r * rotation
+        frame = parent
+    return position, rotation
+
+
 @pytest.mark.parametrize("row", [0, 500, 700])
 def test_the_drawn_robot_puts_its_frames_where_tf_says(rrd_ik, reader_ik, row):
-    """Composing the recording's transforms (fixed joints, driven joints, base) gives /tf."""
-    frames = reader_ik.columns(tp.TF)
+    """Composing the recording's transforms (fixed joints, driven joints, base) gives the
+    log's link tree (/tf and /tf_static composed)."""
     edges = _edges_at(rrd_ik, row)
     for frame in ("r_hand", "l_hand", "head", "l_sole", "r_sole"):
         position, rotation = _world_pose(edges, frame)
-        expected = frames.select([f"{frame}.{a}" for a in ("x", "y", "z")])[row]
+        expected, expected_rotation = _log_world_pose(reader_ik, row, frame)
         np.testing.assert_allclose(position, expected, atol=2e-4, err_msg=frame)
-        expected_rotation = Rotation.from_quat(
-            frames.select([f"{frame}.{a}" for a in ("qx", "qy", "qz", "qw")])[row])
         assert (rotation.inv() * expected_rotation).magnitude() < 1e-3, frame
 
 
