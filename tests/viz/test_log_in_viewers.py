@@ -156,3 +156,28 @@ def test_rerun_mcap_convert_draws_the_robot_and_named_series(replay_ik, tmp_path
                   tp.ROBOT_ACHIEVED, tp.OPERATOR_FEEDBACK, tp.ROBOT_UNDELAYED):
         assert tuple(names[f"{topic}/position"]) == tuple(REFERENCE_CHANNELS), topic
     assert {"world", "root_link"} <= parents and len(parents) > 5
+
+
+def test_the_foxglove_layout_is_current_and_addresses_the_right_channels(replay_ik) -> None:
+    import json
+    import re
+
+    from teleoplog.viz.foxglove_layout import layout_json
+
+    committed = Path(__file__).resolve().parents[2] / "docs" / "foxglove-layout.json"
+    assert committed.read_text() == layout_json()
+    layout = json.loads(committed.read_text())
+    first = {}
+    for _, channel, _, msg in _decoded(replay_ik):
+        first.setdefault(channel.topic, msg)
+    urdf = layout["configById"]["3D!robot"]["layers"]["icub"]
+    assert urdf["sourceType"] == "topic" and urdf["topic"] in first
+    for key, panel in layout["configById"].items():
+        if not key.startswith("Plot!") or key == "Plot!delays":
+            continue
+        for path in panel["paths"]:
+            topic, index = re.fullmatch(r"(.+)\.position\[(\d+)\]", path["value"]).groups()
+            assert first[topic].name[int(index)] == panel["title"], path
+    for path in layout["configById"]["Plot!delays"]["paths"]:
+        topic, field = path["value"].rsplit(".", 1)
+        assert hasattr(first[topic], field)
