@@ -7,7 +7,9 @@ A's stamps over their common span) and each channel's RMS and maximum absolute
 difference is checked against ``atol + rtol * max|A|``. NaN (a value that does not exist,
 such as alpha before a task is recognised) at the same row in both logs is the same; a
 row where only one log has NaN is counted per channel (``one_sided``, outside the RMS and
-maximum) and fails the channel whatever the tolerance.
+maximum) and fails the channel whatever the tolerance. A named vector that one log writes
+as a ReferenceVector (earlier versions) and the other as a JointState is a structural
+difference, and its values are compared all the same.
 """
 
 from __future__ import annotations
@@ -191,6 +193,8 @@ def diff_logs(
         info_a, info_b = topics_a[topic], topics_b[topic]
         if info_a.type != info_b.type:
             report.structure.append(f"topic {topic}: type {info_a.type} vs {info_b.type}")
+            if {info_a.type, info_b.type} <= set(t.NAMED_VECTOR_TYPES):  # old and new layout
+                _diff_field(a, b, topic, None, tolerances, check_structure, report)
             continue
         if check_structure and info_a.count != info_b.count:
             report.structure.append(f"topic {topic}: {info_a.count} vs {info_b.count} messages")
@@ -201,9 +205,12 @@ def diff_logs(
     return report
 
 
-def _diff_field(a: LogReader, b: LogReader, topic: str, field_name: str,
+def _diff_field(a: LogReader, b: LogReader, topic: str, field_name: str | None,
                 tolerances: ToleranceRules, check_structure: bool, report: DiffReport) -> None:
+    """Compare one numeric field (None: each topic's default one, e.g. the values of a
+    named vector written as a ReferenceVector in one log and a JointState in the other)."""
     ca, cb = a.columns(topic, field_name), b.columns(topic, field_name)
+    field_name = field_name or "values"
     if ca.names != cb.names:
         if check_structure or set(ca.names) != set(cb.names):
             report.structure.append(f"topic {topic} {field_name}: channel names differ")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,3 +100,22 @@ def test_strict_json_turns_non_finite_floats_into_null():
 
     text = strict_json.dumps({"x": [np.float64("inf"), 1.5, (float("nan"),)], "n": 3})
     assert json.loads(text) == {"x": [None, 1.5, [None]], "n": 3}
+
+
+def test_an_old_layout_and_a_new_layout_replay_compare_by_value(tmp_path):
+    """The same replay written by main (ReferenceVector) and now (JointState): the named
+    vectors are compared value by value, the type change is reported as structure."""
+    from teleoplog.analysis.diff import diff_logs
+    from teleoplog.replay.api import replay_log
+    from teleoplog.replay.config import ReplayConfig
+
+    root = Path(__file__).resolve().parents[2]
+    old = root / "tests" / "data" / "old_format" / "replay_noik.mcap"
+    new = tmp_path / "new.mcap"
+    replay_log(root / "sample_logs" / "multiple-tasks" / "test" / "pick_low" / "1.mcap", new,
+               None, ReplayConfig(predictor="delayed", ik=False, seed=1))
+    report = diff_logs(old, new)
+    compared = {c.topic for c in report.channels}
+    assert {"/operator/reference", "/operator/feedback", "/controller/reference"} <= compared
+    assert all(c.ok for c in report.channels), report.format()
+    assert any("ReferenceVector vs sensor_msgs/msg/JointState" in s for s in report.structure)

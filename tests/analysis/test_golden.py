@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from teleoplog.analysis.golden import GoldenManifest, check_goldens
@@ -14,11 +16,34 @@ from teleoplog_cli.main import cli
 GOLDEN = Path(__file__).resolve().parents[2] / "sample_logs" / "golden" / "manifest.json"
 
 
+LAYOUT_OF_ISSUE_17 = re.compile(
+    r"topic \S+: type teleoplog_msgs/msg/ReferenceVector vs sensor_msgs/msg/JointState"
+    r"|topic (/robot_description|/tf_static|/markers/tf) missing from A"
+    r"|topic /tf transforms: channel names differ")
+"""What the log layout of issue #17 changes in a golden written before it."""
+
+
+@pytest.mark.xfail(strict=True, reason="the goldens predate the log layout of issue #17 "
+                   "(standard types, /tf link tree, /tf_static, /robot_description, "
+                   "/markers/tf); regenerate them with `teleoplog golden update` and drop "
+                   "this mark")
 def test_committed_goldens_match_a_fresh_replay():
     reports = check_goldens(GOLDEN)
     assert len(reports) == len(GoldenManifest.load(GOLDEN).cases) >= 3
     failing = [r.format() for r in reports if not r.ok]
     assert not failing, "\n".join(failing)
+
+
+def test_goldens_differ_from_a_fresh_replay_by_the_layout_only():
+    """Every value within tolerance (named vectors compared across their old and new
+    types); the only structural differences are the new layout's."""
+    reports = check_goldens(GOLDEN)
+    assert len(reports) >= 3
+    for report in reports:
+        assert all(c.ok for c in report.channels), report.format()
+        assert any(c.topic == "/operator/feedback" for c in report.channels)
+        unexpected = [s for s in report.structure if not LAYOUT_OF_ISSUE_17.fullmatch(s)]
+        assert not unexpected, report.format()
 
 
 def _copy_with(tmp_path: Path, change_case) -> Path:
