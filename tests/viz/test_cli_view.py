@@ -142,3 +142,12 @@ def test_a_cut_off_replay_output_shows_what_was_whole(tmp_path, replay_noik):
     whole = LogReader(replay_noik).topics()[tp.PREDICTOR_STATE].count
     ticks = int(result.output.split(" ticks")[0].rsplit("(", 1)[1])
     assert 0 < ticks < whole
+
+
+def test_an_old_format_replay_output_is_viewed(tmp_path):
+    """A replay output written by earlier versions (ReferenceVector, stamps from 0)."""
+    old = Path(__file__).resolve().parents[1] / "data" / "old_format" / "replay_noik.mcap"
+    target = tmp_path / "old.rrd"
+    result = CliRunner().invoke(cli, ["view", str(old), "--rrd", str(target)])
+    assert result.exit_code == 0, result.output
+    assert target.is_file() and "1148 ticks" in result.output
