@@ -10,7 +10,8 @@ puts every link, and its meshes, where the IK had it.
 
 The URDF of ``/robot_description`` refers to its meshes by ``file://`` URIs of the
 icub-models install that wrote the log: Rerun's MCAP loader draws only meshes whose
-references resolve (``package://`` ones do not), and Foxglove reads ``file://`` too.
+references resolve (``package://`` ones do not), and Foxglove reads ``file://`` too. It
+holds the visual geometry only (no ``<collision>``), which is what a viewer draws.
 A log moved to a machine without that install shows the link frames without meshes
 (docs/log-format.md, "The robot").
 """
@@ -62,9 +63,14 @@ def _package_root(urdf: Path, package: str) -> Path:
 
 
 def resolvable_urdf(urdf: Path) -> str:
-    """The URDF text with every ``package://pkg/...`` mesh URI made a ``file://`` URI."""
-    text = urdf.read_text()
-    root = ET.fromstring(text)
+    """The URDF for viewers: every ``package://pkg/...`` mesh URI made a ``file://`` URI,
+    and the links' ``<collision>`` geometry left out (Rerun's loader draws it over the
+    visual meshes; the IK reads its own URDF from icub-models)."""
+    root = ET.parse(urdf).getroot()
+    for link in root.iter("link"):
+        for collision in link.findall("collision"):
+            link.remove(collision)
+    text = ET.tostring(root, encoding="unicode") + "\n"
     packages = {m.get("filename", "")[len(PACKAGE_PREFIX):].split("/", 1)[0]
                 for m in root.iter("mesh") if m.get("filename", "").startswith(PACKAGE_PREFIX)}
     for package in sorted(packages):
