@@ -62,15 +62,17 @@ def _package_root(urdf: Path, package: str) -> Path:
     raise ModelError(f"cannot find the {package} meshes folder above {urdf}")
 
 
-def resolvable_urdf(urdf: Path) -> str:
-    """The URDF for viewers: every ``package://pkg/...`` mesh URI made a ``file://`` URI,
-    and the links' ``<collision>`` geometry left out (Rerun's loader draws it over the
-    visual meshes; the IK reads its own URDF from icub-models)."""
+def resolvable_urdf(urdf: Path, resolve: bool = True) -> str:
+    """The URDF for viewers: every ``package://pkg/...`` mesh URI made a ``file://`` URI
+    (unless not ``resolve``), and the links' ``<collision>`` geometry left out (Rerun's
+    loader draws it over the visual meshes; the IK reads its own URDF from icub-models)."""
     root = ET.parse(urdf).getroot()
     for link in root.iter("link"):
         for collision in link.findall("collision"):
             link.remove(collision)
     text = ET.tostring(root, encoding="unicode") + "\n"
+    if not resolve:
+        return text
     packages = {m.get("filename", "")[len(PACKAGE_PREFIX):].split("/", 1)[0]
                 for m in root.iter("mesh") if m.get("filename", "").startswith(PACKAGE_PREFIX)}
     for package in sorted(packages):
@@ -104,6 +106,11 @@ class LinkTree:
     def description(self) -> str:
         """The URDF for ``/robot_description``, meshes by ``file://`` URIs."""
         return resolvable_urdf(self.urdf)
+
+    @functools.cached_property
+    def package_description(self) -> str:
+        """The same URDF with the meshes by their ``package://`` URIs (no machine path)."""
+        return resolvable_urdf(self.urdf, resolve=False)
 
     def _relative(self, joints: Sequence[UrdfJoint]) -> tuple[np.ndarray, np.ndarray]:
         """Translations (K, 3) and quaternions xyzw (K, 4) of ``joints``' parent -> child

@@ -19,6 +19,7 @@ PAPER_FORWARD_DELAY = "paper:tau_fd=0.75"
 """Table S2 / S6: tau_f = 750 ms + N(0, 2/15 x 750 ms = 100 ms)."""
 PAPER_BACKWARD_DELAY_S = 0.75
 """Table S2 / S9: the backward delay equals the deterministic forward delay."""
+MESH_URIS = ("file", "package")
 DEFAULT_REFERENCE_LOWPASS_S = 0.2
 """The robot side's reference low-pass time constant by default (a deviation from the
 paper, which has none: 0 restores it). Without it the simulated iCub falls on 9 of the 12
@@ -60,6 +61,11 @@ class ReplayConfig:
     tail_s: float = 0.5
     """Ticks run until every packet has arrived and been seen back, plus this."""
     robot_model: str = "iCubGazeboV2_7"
+    mesh_uris: str = "file"
+    """How ``/robot_description`` refers to the robot's meshes: ``file``, by ``file://`` URIs
+    of this machine's icub-models (Rerun and Foxglove draw them); ``package``, by the URDF's
+    own ``package://`` URIs (the output then holds no path of this machine, as the goldens
+    do; a viewer draws the link frames, not the meshes)."""
     seed: int = 0
     predictor_options: dict[str, Any] = field(default_factory=dict)
     """:class:`~teleoplog.prediction.PredictorConfig` fields (S17-S29)."""
@@ -73,6 +79,9 @@ class ReplayConfig:
         if self.robot_side not in ROBOT_SIDES:
             raise ConfigError(f"unknown robot side {self.robot_side!r} "
                               f"(choose from {', '.join(ROBOT_SIDES)})")
+        if self.mesh_uris not in MESH_URIS:
+            raise ConfigError(f"unknown mesh URIs {self.mesh_uris!r} "
+                              f"(choose from {', '.join(MESH_URIS)})")
         if self.robot_side == "simulated" and not self.ik:
             raise ConfigError("the simulated robot side needs the IK (drop --no-ik)")
         if self.reference_lowpass_s is None:

@@ -150,7 +150,8 @@ def _robot(result: ReplayResult) -> Iterator[Record]:
         return
     tree = link_tree(result.config.robot_model)
     first = int(ticks.tick_ns[0])
-    yield first, tp.ROBOT_DESCRIPTION, t.STRING, t.message_class(t.STRING)(data=tree.description)
+    urdf = tree.description if result.config.mesh_uris == "file" else tree.package_description
+    yield first, tp.ROBOT_DESCRIPTION, t.STRING, t.message_class(t.STRING)(data=urdf)
     yield first, tp.TF_STATIC, t.TF_MESSAGE, m.tf_message(
         [m.transform_stamped(first, parent, child, xyz, quat)
          for parent, child, xyz, quat in tree.static_transforms()])

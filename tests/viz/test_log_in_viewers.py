@@ -113,6 +113,25 @@ def test_the_robot_description_resolves_its_meshes(replay_ik) -> None:
         assert Path(unquote(parsed.path)).is_file(), uri
 
 
+def test_package_mesh_uris_keep_every_path_of_this_machine_out(tmp_path, test_motion) -> None:
+    """--mesh-uris package (the goldens'): the URDF's own package:// URIs, so the output's
+    bytes hold no path of the machine that made it."""
+    from teleoplog.errors import ConfigError
+    from teleoplog.replay.api import replay_log
+    from teleoplog.replay.config import ReplayConfig
+
+    out = tmp_path / "package.mcap"
+    replay_log(test_motion, out, None, ReplayConfig(predictor="delayed", seed=4,
+                                                    mesh_uris="package", tail_s=0.0))
+    _, _, urdf = _tree(out)
+    meshes = [m.get("filename") for m in ET.fromstring(urdf).iter("mesh")]
+    assert len(meshes) > 30 and all(uri.startswith("package://") for uri in meshes)
+    assert b"file://" not in out.read_bytes()
+    assert str(Path(sys.prefix).resolve()).encode() not in out.read_bytes()
+    with pytest.raises(ConfigError, match="mesh URIs"):
+        ReplayConfig(mesh_uris="http")
+
+
 def test_every_topic_decodes_with_mcap_ros2_and_rosbags(replay_ik, reader_ik) -> None:
     counts: dict[str, int] = {}
     for _, channel, _, msg in _decoded(replay_ik):

@@ -10,6 +10,7 @@ import click
 from teleoplog.preset_names import PRESETS
 from teleoplog.replay.config import (
     DEFAULT_REFERENCE_LOWPASS_S,
+    MESH_URIS,
     PAPER_FORWARD_DELAY,
     PREDICTORS,
     ROBOT_SIDES,
@@ -64,6 +65,11 @@ def replay_options(function):
                           "operator's stream."),
         click.option("--robot-side", type=click.Choice(ROBOT_SIDES), default="kinematic",
                      show_default=True, help="simulated: MuJoCo executes the IK's commands."),
+        click.option("--mesh-uris", type=click.Choice(MESH_URIS), default="file",
+                     show_default=True,
+                     help="How /robot_description refers to the meshes: file:// URIs of this "
+                          "machine (viewers draw them) or the URDF's package:// URIs (no "
+                          "machine path in the output, e.g. for golden logs)."),
         click.option("--reference-lowpass", "reference_lowpass_s", type=DELAY_S,
                      default=None, show_default=f"{DEFAULT_REFERENCE_LOWPASS_S} with the IK, "
                                                  "0 with --no-ik",
