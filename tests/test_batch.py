@@ -63,8 +63,9 @@ def test_bad_worker_count_and_colliding_outputs(tmp_path):
         plan_jobs([first, second], [], tmp_path / "out", {})
 
 
+@pytest.mark.extra
 def test_dask_local_cluster(tmp_path):
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = pytest.importorskip("dask.distributed", reason="needs the 'cluster' extra (dask)")
     sources = _inputs(tmp_path)
     jobs = [Job(s, tmp_path / "out" / s.name, {}) for s in sources]
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
@@ -103,8 +104,9 @@ def test_the_jobs_of_a_group_run_in_one_worker_in_their_order(tmp_path, workers)
         assert done[5][1] - done[0][1] == 2 and done[1][1] == done[5][1] + 1
 
 
+@pytest.mark.extra
 def test_dask_runs_a_group_in_one_worker(tmp_path):
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = pytest.importorskip("dask.distributed", reason="needs the 'cluster' extra (dask)")
     jobs = [Job(tmp_path / f"{n}.mcap", tmp_path / "out" / f"{n}.mcap", {"n": n},
                 "one" if n % 2 else "two") for n in range(6)]
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

@@ -153,7 +153,7 @@ def _read_archive(path: Path) -> dict[str, np.ndarray]:
         with np.load(path, allow_pickle=False) as archive:
             return {name: archive[name] for name in archive.files}
     except ValueError as error:
-        if "pickle" in str(error) or "Object arrays" in str(error):
+        if "allow_pickle" in str(error):  # numpy refused an object array
             raise ModelError(f"{not_a_model} (it holds Python objects; a model holds "
                              f"plain arrays only, and teleoplog never runs code from a "
                              f"file)") from None

@@ -75,6 +75,7 @@ def _methods_ahead(report: dict) -> list[str]:
     return next(iter(report["ahead"].values()))["hands"]["1s"]["methods"]
 
 
+@pytest.mark.extra
 def test_the_lstm_baseline_joins_the_predictions_ahead(trained_models, sample_logs, tmp_path):
     pytest.importorskip("torch", reason="the LSTM baseline needs the 'lstm' extra (torch)")
     result = CliRunner().invoke(cli, _eval_ahead_only(trained_models, sample_logs, tmp_path))

@@ -18,7 +18,8 @@ from teleoplog.analysis.lstm import (
 )
 from teleoplog.analysis.motions import EvalMotion
 
-torch = pytest.importorskip("torch")
+torch = pytest.importorskip("torch", reason="needs the 'lstm' extra (torch)")
+pytestmark = pytest.mark.extra
 
 CHANNELS = ("r_hand_x", "r_hand_z")
 

@@ -131,12 +131,12 @@ _SLOW_BATCH = textwrap.dedent("""
 """)
 
 
-@pytest.mark.parametrize("where", ["1", "2", "dask"])
+@pytest.mark.parametrize("where", ["1", "2", pytest.param("dask", marks=pytest.mark.extra)])
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_run_jobs_stops_on_a_signal_in_the_middle_of_a_write(tmp_path, where, signum):
     """A job killed while it writes leaves no ``.partial``; a Dask batch does not hang."""
     if where == "dask":
-        pytest.importorskip("dask.distributed")
+        pytest.importorskip("dask.distributed", reason="needs the 'cluster' extra (dask)")
     out = tmp_path / "out"
     process = _start([sys.executable, "-c", _SLOW_BATCH, str(out), where], ROOT)
     _wait_for(lambda: any(out.glob("*.mcap.partial")) or process.poll() is not None, 120,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 
+import pytest
 from click.testing import CliRunner
 
 from teleoplog.log import LogReader
@@ -47,10 +48,9 @@ def test_one_bad_log_is_reported_and_the_rest_done(tmp_path, test_log):
     assert not (tmp_path / "out" / "sub" / "1.mcap").exists()
 
 
+@pytest.mark.extra
 def test_batch_on_a_dask_cluster(tmp_path, test_log):
-    import pytest
-
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = pytest.importorskip("dask.distributed", reason="needs the 'cluster' extra (dask)")
     logs = _folder(tmp_path, test_log)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
