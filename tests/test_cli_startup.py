@@ -72,7 +72,8 @@ def test_info_imports_none_of_the_robot_or_viewer_stacks():
 
 def test_every_command_module_is_in_the_lazy_table():
     """A command module left out of main.COMMAND_MODULES would be silently missing."""
-    listed = set(COMMAND_MODULES.values()) | set(BATCH_MODULES.values()) | {"net"}
+    record_modules = cli.get_command(None, "record").lazy_commands.values()
+    listed = set(COMMAND_MODULES.values()) | set(BATCH_MODULES.values()) | set(record_modules)
     for info in pkgutil.iter_modules(commands.__path__):
         assert info.name in listed, f"commands/{info.name}.py is in no table of main.py"
 
