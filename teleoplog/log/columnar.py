@@ -112,30 +112,32 @@ _SCALAR_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
 def _read_tf_topic(reader: MessageSource, topic: str) -> Columns:
     """TFMessage as columns ``<child>.x .. <child>.qw``, one row per message.
 
-    Every message must carry the same child frames in the same order (what teleoplog
-    writes); the stamp is the first transform's.
+    The frames are those of all messages, in the order they first appear; a message that
+    does not carry a frame (a frame that comes and goes, as the predicted hands of
+    ``/markers/tf``) has NaN in its columns. The stamp is the first transform's.
     """
     axes = ("x", "y", "z", "qx", "qy", "qz", "qw")
-    rows, stamps, names, log_times = [], [], None, []
+    rows: list[dict[str, tuple[float, ...]]] = []
+    stamps, log_times = [], []
+    frames: dict[str, int] = {}
     for times, payloads in reader.batches(topic):
         log_times.append(times)
         for payload in payloads:
             msg = reader.decode(topic, payload)
-            children = tuple(tf.child_frame_id for tf in msg.transforms)
-            if names is None:
-                names = children
-            elif children != names:
-                raise LogFormatError(f"topic {topic!r}: the set of frames changes at message "
-                                     f"{len(rows)}")
-            row = []
+            row = {}
             for tf in msg.transforms:
                 tr, rot = tf.transform.translation, tf.transform.rotation
-                row.extend((tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w))
+                row[tf.child_frame_id] = (tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w)
+                frames.setdefault(tf.child_frame_id, len(frames))
             rows.append(row)
             stamps.append(stamp_to_ns(msg.transforms[0].header.stamp) if msg.transforms else 0)
-    columns = tuple(f"{child}.{axis}" for child in (names or ()) for axis in axes)
-    values = np.array(rows, dtype=np.float64).reshape(len(rows), len(columns))
-    return _in_log_time_order(Columns(np.array(stamps, dtype=np.int64), values, columns,
+    values = np.full((len(rows), len(frames), len(axes)), np.nan)
+    for i, row in enumerate(rows):
+        for child, pose in row.items():
+            values[i, frames[child]] = pose
+    columns = tuple(f"{child}.{axis}" for child in frames for axis in axes)
+    return _in_log_time_order(Columns(np.array(stamps, dtype=np.int64),
+                                      values.reshape(len(rows), len(columns)), columns,
                                       _concatenate(log_times)))
 
 

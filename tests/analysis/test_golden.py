@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 import shutil
 from pathlib import Path
 
@@ -15,21 +14,11 @@ from teleoplog_cli.main import cli
 GOLDEN = Path(__file__).resolve().parents[2] / "sample_logs" / "golden" / "manifest.json"
 
 
-LAYOUT_OF_ISSUE_17 = re.compile(
-    r"topic \S+: type teleoplog_msgs/msg/ReferenceVector vs sensor_msgs/msg/JointState"
-    r"|topic (/robot_description|/tf_static|/markers/tf) missing from A"
-    r"|topic /tf transforms: channel names differ")
-"""What the log layout of issue #17 changes in a golden written before it."""
-
-EXPECTED_TO_CHANGE = {"bottle_promp_ik", "pick_delayed_noik", "place_promp_lossy_buffered"}
-"""Cases whose golden output changes with a change not yet regenerated: every case with the
-log layout of issue 17; bottle_promp_ik in values too (issue 20: the IK robot side's
-references are low-passed by default, 0.2 s). The lead regenerates the goldens
-(`teleoplog golden update`) and then empties this set; until then these cases must differ
-(so the set cannot outlive the regeneration) and the others must match."""
-
-VALUES_CHANGED = {"bottle_promp_ik"}
-"""Cases whose values, not only their layout, differ from the committed golden."""
+EXPECTED_TO_CHANGE: set[str] = set()
+"""Cases whose golden output changes with a behaviour change not yet regenerated: until
+`teleoplog golden update` these cases must differ (so the set cannot outlive the
+regeneration) and the others must match. Empty: the goldens were regenerated on 19 Dec
+2026 for the log layout of issue 17 and the default reference low-pass of issue 20."""
 
 
 def test_committed_goldens_match_a_fresh_replay():
@@ -42,20 +31,6 @@ def test_committed_goldens_match_a_fresh_replay():
     unchanged = [case.name for case, r in zip(cases, reports, strict=True)
                  if r.ok and case.name in EXPECTED_TO_CHANGE]
     assert not unchanged, f"regenerated? drop {unchanged} from EXPECTED_TO_CHANGE"
-
-
-def test_goldens_differ_from_a_fresh_replay_by_the_layout_only():
-    """Every value within tolerance (named vectors compared across their old and new
-    types); the only structural differences are the new layout's."""
-    reports = check_goldens(GOLDEN)
-    cases = GoldenManifest.load(GOLDEN).cases
-    assert len(reports) == len(cases) >= 3
-    for case, report in zip(cases, reports, strict=True):
-        if case.name not in VALUES_CHANGED:
-            assert all(c.ok for c in report.channels), report.format()
-        assert any(c.topic == "/operator/feedback" for c in report.channels)
-        unexpected = [s for s in report.structure if not LAYOUT_OF_ISSUE_17.fullmatch(s)]
-        assert not unexpected, report.format()
 
 
 def _copy_with(tmp_path: Path, change_case) -> Path:

@@ -176,3 +176,25 @@ def test_scalar_and_tf_columns(tmp_path: Path) -> None:
         reader.columns("/p", "velocity")
     with pytest.raises(KeyError, match="no channel 'w'"):
         point.column("w")
+
+
+def test_tf_frames_that_come_and_go_read_as_nan_where_absent(tmp_path):
+    """/markers/tf carries the predicted hands only while there is a prediction: the
+    columns are every frame seen, NaN in the messages without it."""
+    from teleoplog.log import LogReader, LogWriter
+    from teleoplog.log import messages as msgs
+    from teleoplog.log import types as typ
+
+    path = tmp_path / "tf.mcap"
+    with LogWriter(path) as writer:
+        for i, children in enumerate([("a",), ("a", "b"), ("b",)]):
+            writer.write("/markers/tf", typ.TF_MESSAGE, msgs.tf_message(
+                [msgs.transform_stamped(i * 10_000_000, "world", child, (i, 0.0, 0.0),
+                                        (0.0, 0.0, 0.0, 1.0)) for child in children]),
+                i * 10_000_000)
+    columns = LogReader(path).columns("/markers/tf")
+    assert columns.names[:2] == ("a.x", "a.y") and columns.names[7] == "b.x"
+    a_x, b_x = columns.values[:, 0], columns.values[:, 7]
+    np.testing.assert_array_equal(a_x[:2], [0.0, 1.0])
+    assert np.isnan(a_x[2]) and np.isnan(b_x[0])
+    np.testing.assert_array_equal(b_x[1:], [1.0, 2.0])
