@@ -13,10 +13,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
-OPTIONAL_IMPORTS = {"torch": "lstm", "dask": "cluster"}
-"""Imported only when present (the feature says what to install otherwise): their extra."""
-CMEEL_DISTRIBUTIONS = {"pinocchio": "pin"}
-"""Packages installed under cmeel.prefix, which the distributions' RECORDs do not map."""
+OPTIONAL_IMPORTS = {"torch": "lstm", "dask": "cluster", "pink": "bench"}
+"""Imported only when present (the feature says what to install otherwise): their extra
+(``pink``: teleoplog.control.pink_s1, the peer IK of the benchmarks)."""
+FALLBACK_DISTRIBUTIONS = {"pinocchio": "pin", "pink": "pin-pink"}
+"""Packages whose distribution has another name, for when the distributions' RECORDs do
+not map them (installed under cmeel.prefix, or not installed)."""
 
 
 def _distribution(requirement: str) -> str:
@@ -45,7 +47,7 @@ def _installed_packages() -> dict[str, list[str]]:
 
 
 def _distributions_of(package: str) -> set[str]:
-    fallback = [CMEEL_DISTRIBUTIONS.get(package, package)]
+    fallback = [FALLBACK_DISTRIBUTIONS.get(package, package)]
     installed = _installed_packages().get(package, fallback)
     return {name.lower().replace("_", "-") for name in installed}
 

@@ -259,8 +259,14 @@ def test_the_lock_admits_one_holder_at_a_time_while_its_file_comes_and_goes(tmp_
 
 
 # -- two writers ---------------------------------------------------------------------------
-def _start(args: list[object], cwd: Path) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "teleoplog_cli", *map(str, args)],
+CONSOLE_SCRIPT = Path(sys.executable).with_name("teleoplog")
+"""The `teleoplog` command pip installed (its entry point, not ``python -m``)."""
+
+
+def _start(args: list[object], cwd: Path, console_script: bool = False) -> subprocess.Popen:
+    command = [str(CONSOLE_SCRIPT)] if console_script else [sys.executable, "-m",
+                                                            "teleoplog_cli"]
+    return subprocess.Popen([*command, *map(str, args)],
                             cwd=cwd, env=cli_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
 
@@ -462,9 +468,17 @@ def test_the_workers_of_a_sigkilled_batch_end_with_it_from_a_fork_server(tmp_pat
     assert not list(out.rglob("*.partial"))
 
 
-def test_sigterm_ends_a_replay_with_one_line_143_and_no_partial(tmp_path, models):
+@pytest.mark.parametrize("console_script", [False, True], ids=["python-m", "console-script"])
+def test_sigterm_ends_a_replay_with_one_line_143_and_no_partial(tmp_path, models,
+                                                                 console_script):
+    """Through ``python -m teleoplog_cli`` and through the installed `teleoplog` command
+    (whose entry point once skipped the SIGTERM handler: exit 143 from the signal itself,
+    no line, the .partial and the lock left behind)."""
+    if console_script and not CONSOLE_SCRIPT.exists():
+        pytest.skip(f"no installed teleoplog command beside {sys.executable}")
     out = tmp_path / "out.mcap"
-    process = _start(["replay", LOG, "--model", models["good"], "--out", out], tmp_path)
+    process = _start(["replay", LOG, "--model", models["good"], "--out", out], tmp_path,
+                     console_script)
     # The lock file appears when the command has started (it holds its --out from then,
     # and SIGTERM is handled); the replay itself (with the IK) takes seconds more.
     _wait_for(lambda: lock_path(out).exists() or process.poll() is not None, 60)

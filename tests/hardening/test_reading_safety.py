@@ -231,6 +231,7 @@ def test_a_fifo_as_input_hangs_no_command(tmp_path, models, args) -> None:
     os.mkfifo(fifo)
     os.mkfifo(fifo_csv)
     names = {"FIFO": fifo, "FIFO_CSV": fifo_csv, "MODEL": models["good"]}
+    (tmp_path / "out").mkdir()  # an output file's folder must exist: the FIFO is the fault
     resolved = [str(names.get(a, a)).replace("OUT", str(tmp_path / "out")) for a in args]
     try:
         done = run_cli(*resolved, timeout=90)
