@@ -156,6 +156,7 @@ def write_view(replay_log: Path, rrd: Path | None = None, *,
     data = read_replay(replay_log)
     channels = data.references["ideal"].names
     cameras = [camera_path(c) for c in data.cameras]
+    _check_room(rrd)
     output = AtomicFile(rrd)
     recording = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(replay_log),
                                    send_properties=False)
@@ -177,6 +178,25 @@ def write_view(replay_log: Path, rrd: Path | None = None, *,
         output.abort()
         raise
     return ViewResult(rrd, result.ticks, result.robot_drawn, result.cameras, result.notes)
+
+
+MIN_FREE_BYTES = 1 << 20
+"""The free space a recording's folder needs before Rerun opens the file (1 MiB): when the
+disk fills before Rerun's first write, its file sink can hang in ``save`` (rerun-sdk
+0.41); once it has started, a full disk is its RuntimeError, one line."""
+
+
+def _check_room(rrd: Path) -> None:
+    """ConfigError when the recording's folder has less than :data:`MIN_FREE_BYTES` free."""
+    folder = rrd.parent if str(rrd.parent) else Path(".")
+    try:
+        stats = os.statvfs(folder)
+    except OSError:
+        return  # the folder's own error comes when the file is created
+    free = stats.f_bavail * stats.f_frsize
+    if free < MIN_FREE_BYTES:
+        raise ConfigError(f"cannot write the recording {rrd}: {free} bytes free in {folder}, "
+                          f"less than the {MIN_FREE_BYTES >> 20} MiB a recording starts with")
 
 
 def _rerun_path(output: AtomicFile) -> str:

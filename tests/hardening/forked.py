@@ -88,7 +88,7 @@ def preload() -> None:
         importlib.import_module(name)
 
 
-def _mount_tmpfs(folder: Path, kind: str) -> bool:
+def _mount_tmpfs(folder: Path, kind: str, size: str = "64k") -> bool:
     libc = ctypes.CDLL(None, use_errno=True)
     libc.mount.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_ulong,
                            ctypes.c_char_p]
@@ -97,7 +97,8 @@ def _mount_tmpfs(folder: Path, kind: str) -> bool:
     if libc.mount(b"none", b"/", None, MS_REC | MS_PRIVATE, None) != 0:
         return False
     flags = MS_RDONLY if kind == "readonly" else 0  # "small": 64 KiB, which fills up
-    if libc.mount(b"tmpfs", os.fsencode(folder), b"tmpfs", flags, b"size=64k") != 0:
+    if libc.mount(b"tmpfs", os.fsencode(folder), b"tmpfs", flags,
+                  f"size={size}".encode()) != 0:
         return False
     if kind == "full":  # every block taken: the first write of an output fails
         with contextlib.suppress(OSError), open(folder / ".filler", "wb") as filler:

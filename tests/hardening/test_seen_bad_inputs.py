@@ -149,9 +149,13 @@ def test_a_message_whose_stamp_overflows_its_cdr_field_is_a_clear_error():
 
 
 def test_view_on_a_disk_that_fills_up_while_it_writes_is_one_line(tmp_path, outcomes):
-    """Rerun's file sink fails in the middle (a 64 KiB file system, not full at first):
-    one line and exit 2, not a RuntimeError traceback. Run as a real subprocess: a Rerun
-    recording in a forked child of a process that loaded Rerun can hang on that error."""
+    """A 64 KiB file system (not full at first): one line and exit 2, not a RuntimeError
+    traceback nor a hang. Rerun's file sink can hang in ``save`` when the disk fills before
+    its first write (3 runs in 4 here), so a folder with less than 1 MiB free is refused
+    before Rerun opens the file; past that, a full disk is Rerun's RuntimeError, one line.
+    Run as a real subprocess: a Rerun recording in a forked child of a process that loaded
+    Rerun can hang on that error."""
+    size, word = "64k", "less than the 1 MiB"
     import json
     import subprocess
     import sys
@@ -166,7 +170,7 @@ def test_view_on_a_disk_that_fills_up_while_it_writes_is_one_line(tmp_path, outc
     if pid == 0:
         code = 0
         try:
-            if not _mount_tmpfs(folder, "small"):
+            if not _mount_tmpfs(folder, "small", size):
                 code = 77
             else:
                 done = subprocess.run([sys.executable, "-m", "teleoplog_cli", "view", replayed,
@@ -183,4 +187,5 @@ def test_view_on_a_disk_that_fills_up_while_it_writes_is_one_line(tmp_path, outc
     returncode, stderr = json.loads(report.read_text())
     assert returncode == 2, stderr
     assert "Traceback" not in stderr and stderr.count("\n") == 1, stderr
+    assert word in stderr, stderr
     assert stderr.startswith("teleoplog: error: cannot write the recording"), stderr
