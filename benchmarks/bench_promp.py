@@ -22,7 +22,8 @@ import numpy as np
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.home import home_vector
-from teleoplog.predictors import Observation, PredictorConfig, make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import Observation, PredictorConfig
 from teleoplog.promp import (
     ChannelwisePosterior,
     Demonstration,

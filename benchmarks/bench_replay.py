@@ -70,7 +70,7 @@ def timing(seconds: dict[str, float], parts: dict[str, tuple[object, str]]) -> I
 def _breakdown(log: Path, model: Path, config: ReplayConfig) -> dict[str, float]:
     """Microseconds per tick of each part of one replay (see the module docstring)."""
     from teleoplog.net.receiver import Receiver
-    from teleoplog.predictors import DelayedPredictor
+    from teleoplog.predict.baselines import DelayedPredictor
     from teleoplog.promp.prescient import PrescientPredictor
     from teleoplog.replay.robot_side import KinematicRobot, ReferenceRobot
 

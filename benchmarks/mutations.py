@@ -53,7 +53,7 @@ MUTATIONS = (
         ("    torso_weight: float = 0.72\n", "    torso_weight: float = 0.5\n"))),
     Mutation("S1 elbow/wrist weight 0.11 -> 0.2", "teleoplog/control/config.py", (
         ("    elbow_wrist_weight: float = 0.11\n", "    elbow_wrist_weight: float = 0.2\n"),)),
-    Mutation("S1 paper preset: ZMP bounds -> CoM", "teleoplog/presets.py", (
+    Mutation("S1 paper preset: ZMP bounds -> CoM", "teleoplog/predict/presets.py", (
         ('"support_method": "zmp",', '"support_method": "com",'),)),
     Mutation("S17 |y - mu| -> (y - mu)^2", "teleoplog/promp/recognition.py", (
         ("self.sums += np.abs(y - predicted) @ self.bank.channel_weights",
@@ -66,12 +66,12 @@ MUTATIONS = (
          "rate = (alphas if alphas is not None else 1.0) / (0.9 * self.durations_s)"),)),
     Mutation("S17 argmin -> argmax", "teleoplog/promp/recognition.py", (
         ("    return int(np.argmin(distances))", "    return int(np.argmax(distances))"),)),
-    Mutation("S17 window 0.5 s -> 0.4 s", "teleoplog/prediction.py", (
+    Mutation("S17 window 0.5 s -> 0.4 s", "teleoplog/predict/interface.py", (
         ("recognition_window_ns: int = NS_PER_S // 2",
          "recognition_window_ns: int = 2 * NS_PER_S // 5"),)),
-    Mutation("S17 paper window 1 s -> 0.5 s", "teleoplog/prediction.py", (
+    Mutation("S17 paper window 1 s -> 0.5 s", "teleoplog/predict/interface.py", (
         ('"recognition_window_ns": NS_PER_S,', '"recognition_window_ns": NS_PER_S // 2,'),)),
-    Mutation("S17 paper distances scaled", "teleoplog/prediction.py", (
+    Mutation("S17 paper distances scaled", "teleoplog/predict/interface.py", (
         ('"distance_scale": "none",', '"distance_scale": "channel-std",'),)),
     Mutation("S18 argmin -> argmax over S_alpha", "teleoplog/promp/time_modulation.py", (
         ("return float(np.asarray(candidates)[int(np.argmin(errors))])",
@@ -79,7 +79,7 @@ MUTATIONS = (
     Mutation("S18 phase alpha t / T -> t / T", "teleoplog/promp/anticipation.py", (
         ("np.multiply.outer(alpha, np.asarray(times, dtype=np.float64))",
          "np.multiply.outer(np.ones_like(alpha), np.asarray(times, dtype=np.float64))"),)),
-    Mutation("S18 paper alpha by likelihood", "teleoplog/prediction.py", (
+    Mutation("S18 paper alpha by likelihood", "teleoplog/predict/interface.py", (
         ('"alpha_mode": "discrete",', '"alpha_mode": "likelihood",'),)),
     Mutation("S23 t* = s - t0 shifted by a tick", "teleoplog/promp/prescient.py", (
         ("since_onset = stamp - motion.onset_ns",
@@ -89,23 +89,23 @@ MUTATIONS = (
     Mutation("S26 tau_f dropped (read at t* + tau_b)", "teleoplog/promp/prescient.py", (
         ("start = anticipation_time(now_ns, motion.onset_ns, tau_b_ns)",
          "start = anticipation_time(self.filter.latest.send_ns, motion.onset_ns, tau_b_ns)"),)),
-    Mutation("S27 blend weights swapped", "teleoplog/blend.py", (
+    Mutation("S27 blend weights swapped", "teleoplog/predict/blend.py", (
         ("        mixed = self.source_weight * source\n        mixed += self.beta * target",
          "        mixed = self.beta * source\n        mixed += self.source_weight * target"),)),
-    Mutation("S28 sigmoid slope 12 -> 10", "teleoplog/blend.py", (
+    Mutation("S28 sigmoid slope 12 -> 10", "teleoplog/predict/blend.py", (
         ("BETA_STEEPNESS = 12.0", "BETA_STEEPNESS = 10.0"),)),
-    Mutation("S28 sigmoid centre 1/2 -> 0.4", "teleoplog/blend.py", (
+    Mutation("S28 sigmoid centre 1/2 -> 0.4", "teleoplog/predict/blend.py", (
         ("(progress - 0.5)", "(progress - 0.4)"),)),
-    Mutation("S28 Delta y in mm -> cm", "teleoplog/blend.py", (
+    Mutation("S28 Delta y in mm -> cm", "teleoplog/predict/blend.py", (
         ("MM = 1e-3", "MM = 1e-2"),)),
-    Mutation("S29 margin 5 cm -> 25 cm", "teleoplog/prediction.py", (
+    Mutation("S29 margin 5 cm -> 25 cm", "teleoplog/predict/interface.py", (
         ("fallback_margin: float = 0.05", "fallback_margin: float = 0.25"),)),
     Mutation("S29 learned spread dropped", "teleoplog/promp/prescient.py", (
         ("return mean, spread + self.config.fallback_margin",
          "return mean, 0.0 * spread + self.config.fallback_margin"),)),
-    Mutation("S29 std -> variance by default", "teleoplog/prediction.py", (
+    Mutation("S29 std -> variance by default", "teleoplog/predict/interface.py", (
         ('fallback_bound: str = "std"', 'fallback_bound: str = "variance"'),)),
-    Mutation("S29 paper: variance -> std", "teleoplog/prediction.py", (
+    Mutation("S29 paper: variance -> std", "teleoplog/predict/interface.py", (
         ('"fallback_bound": "variance",', '"fallback_bound": "std",'),)),
 )
 

@@ -27,8 +27,8 @@ sys.path[:0] = [str(ROOT), str(ROOT / "cli")]
 
 from teleoplog.channels import HAND_CHANNELS, is_cartesian  # noqa: E402
 from teleoplog.data.demo_logs import find_logs, load_demonstrations  # noqa: E402
-from teleoplog.prediction import PAPER_PREDICTOR_OPTIONS  # noqa: E402
-from teleoplog.presets import PAPER_IK_OPTIONS  # noqa: E402
+from teleoplog.predict.interface import PAPER_PREDICTOR_OPTIONS  # noqa: E402
+from teleoplog.predict.presets import PAPER_IK_OPTIONS  # noqa: E402
 from teleoplog.promp.training import TrainConfig, train_model  # noqa: E402
 from teleoplog.replay.api import replay_log  # noqa: E402
 from teleoplog.replay.config import ReplayConfig  # noqa: E402

@@ -16,8 +16,8 @@ sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).res
 
 from bench_replay import timing  # noqa: E402
 
-from teleoplog import predictors  # noqa: E402
 from teleoplog.demo import sample_logs_dir, train_demo_model  # noqa: E402
+from teleoplog.predict import interface  # noqa: E402
 from teleoplog.promp import conditioning, prescient, recognition  # noqa: E402
 from teleoplog.promp.prescient import PrescientPredictor  # noqa: E402
 from teleoplog.replay.api import replay_log  # noqa: E402
@@ -34,7 +34,7 @@ PARTS = {
     "RunningDistances.add": (recognition.RunningDistances, "add"),
     "modulated_distances": (recognition.ModulatedDistances, "__call__"),
     "likelihood_alpha": (prescient, "likelihood_alpha"),
-    "filter accept": (predictors.ObservationFilter, "accept"),
+    "filter accept": (interface.ObservationFilter, "accept"),
 }
 
 

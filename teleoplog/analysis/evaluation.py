@@ -53,7 +53,7 @@ from teleoplog.analysis.portions import portion_errors
 from teleoplog.analysis.tables import TABLE_S1_PORTIONS, table_s1
 from teleoplog.batch import check_workers
 from teleoplog.errors import ConfigError
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp.model import ProMPModel
 from teleoplog.provenance import file_sha256
 from teleoplog.replay.config import ReplayConfig

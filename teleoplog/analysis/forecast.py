@@ -3,7 +3,7 @@
 No network here: the observations are the operator's own samples from the motion onset up
 to some time, and the question is how well the conditioned ProMP of the recognised task
 predicts what follows. The steps are the predictor's (Appendix IV), through the library's
-classes and the predictor's settings (:class:`teleoplog.predictors.PredictorConfig`):
+classes and the predictor's settings (:class:`teleoplog.predict.interface.PredictorConfig`):
 
 1. recognise the task k_hat minimising the S17 distance over the observations
    (:class:`teleoplog.promp.recognition.TaskBank`), unless the task is given;
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp.anticipation import phases_at
 from teleoplog.promp.conditioning import ChannelwisePosterior, JointPosterior
 from teleoplog.promp.model import ProMPModel

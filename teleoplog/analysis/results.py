@@ -132,7 +132,8 @@ class ResultsConfig:
     sweep_limit: int | None = 18
     limit: int | None = None
     preset: str = "default"
-    """The options' preset ("paper": S1 and S17-S29 as printed, :mod:`teleoplog.presets`)."""
+    """The options' preset ("paper": S1 and S17-S29 as printed,
+    :mod:`teleoplog.predict.presets`)."""
 
     @classmethod
     def quick(cls, sample_logs: Path, work: Path, workers: int = 2,

@@ -30,7 +30,7 @@ At every tick (Appendix IV-C to IV-G):
 
 The modes and the transitions between them are :mod:`teleoplog.promp.transitions`.
 
-Beyond the paper, each a :class:`~teleoplog.prediction.PredictorConfig` option (the paper
+Beyond the paper, each a :class:`~teleoplog.predict.interface.PredictorConfig` option (the paper
 preset turns them off): ``re_recognition``, every ``refit_interval_ns`` alpha is
 re-estimated on all observations so far and the tasks compared again, each at its best time
 modulation (with hysteresis); ``rescue_search``, before S29 falls back, another task, or
@@ -49,10 +49,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from teleoplog.blend import PolicyBlend
 from teleoplog.channels import HAND_CHANNELS
 from teleoplog.errors import ConfigError
-from teleoplog.prediction import (
+from teleoplog.predict.blend import PolicyBlend
+from teleoplog.predict.interface import (
     PRESCIENT,
     RECOGNISING,
     Mode,

@@ -1,13 +1,13 @@
 """The prescient predictor's state machine: its modes, the events, the transitions.
 
-:class:`~teleoplog.prediction.Mode` is the mode; at every tick :func:`next_event` reads the
+:class:`~teleoplog.predict.interface.Mode` is the mode; at every tick :func:`next_event` reads the
 :class:`Situation` (what the observations so far say) and names the one event that fires,
 and :class:`~teleoplog.promp.prescient.PrescientPredictor` carries out its action. Two
 events come from a single observation instead (``ONSET``, ``EARLIER_ONSET``), and S29's
 trigger (``Situation.diverged``) is set by the observation that leaves the learned
 distribution. :data:`TRANSITIONS` lists every transition with its condition, its
 equations and the option that enables it (the options are
-:class:`~teleoplog.prediction.PredictorConfig` fields; the paper preset turns every one off).
+:class:`~teleoplog.predict.interface.PredictorConfig` fields; the paper preset turns every one off).
 
 ====================  ================  =======================  ===========================
 from                  event             to                       equations, option
@@ -30,7 +30,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from teleoplog.prediction import DELAYED, FALLBACK, PRESCIENT, RECOGNISING, Mode, PredictorConfig
+from teleoplog.predict.interface import (
+    DELAYED,
+    FALLBACK,
+    PRESCIENT,
+    RECOGNISING,
+    Mode,
+    PredictorConfig,
+)
 
 
 class Event(StrEnum):

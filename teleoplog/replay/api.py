@@ -13,7 +13,8 @@ from threadpoolctl import threadpool_limits
 from teleoplog.analysis.metrics import rms_by_channel, tracking_rms
 from teleoplog.errors import ConfigError, name_list
 from teleoplog.log.topics import OPERATOR_REFERENCE
-from teleoplog.predictors import PredictorConfig, make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.provenance import provenance
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.replay.loop import ReplayResult, run_replay

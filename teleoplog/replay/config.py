@@ -68,7 +68,7 @@ class ReplayConfig:
     do; a viewer draws the link frames, not the meshes)."""
     seed: int = 0
     predictor_options: dict[str, Any] = field(default_factory=dict)
-    """:class:`~teleoplog.prediction.PredictorConfig` fields (S17-S29)."""
+    """:class:`~teleoplog.predict.interface.PredictorConfig` fields (S17-S29)."""
     ik_options: dict[str, Any] = field(default_factory=dict)
     """:class:`~teleoplog.control.config.IKConfig` fields of the robot side's IK (S1)."""
 
@@ -127,7 +127,7 @@ class ReplayConfig:
         """A configuration under preset ``name`` ("default" or "paper": the paper's S1 and
         S17-S29 as printed, docs/architecture.md); ``values`` as for the constructor, their
         ``predictor_options`` and ``ik_options`` over the preset's."""
-        from teleoplog.presets import preset_options
+        from teleoplog.predict.presets import preset_options
 
         predictor, ik = preset_options(name)
         predictor.update(values.pop("predictor_options", None) or {})

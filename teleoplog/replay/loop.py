@@ -26,7 +26,7 @@ from teleoplog.net.delay import ConstantDelay
 from teleoplog.net.jitter_buffer import AdaptiveJitterBuffer, FixedJitterBuffer, Playout
 from teleoplog.net.receiver import Receiver, ReceiverStats
 from teleoplog.net.trace import TraceDelay
-from teleoplog.predictors import Observation, Predictor, PredictorOutput
+from teleoplog.predict.interface import Observation, Predictor, PredictorOutput
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.replay.robot_side import RobotTick
 from teleoplog.replay.stream import OperatorStream

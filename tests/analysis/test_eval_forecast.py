@@ -18,7 +18,7 @@ from teleoplog.analysis.render.text import format_table_s1
 from teleoplog.analysis.tables import TABLE_S1_PORTIONS as PORTIONS
 from teleoplog.analysis.tables import table_s1
 from teleoplog.errors import ConfigError
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp.model import ProMPModel
 
 RIGHT_HAND = ("r_hand_x", "r_hand_y", "r_hand_z")

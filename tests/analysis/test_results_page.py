@@ -11,7 +11,7 @@ import pytest
 from teleoplog.analysis.evaluation import EvalConfig, EvalReport
 from teleoplog.analysis.lstm import LSTMConfig
 from teleoplog.analysis.results import SECTIONS, ResultsConfig, render_results
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.timebase import NS_PER_S
 

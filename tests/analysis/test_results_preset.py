@@ -6,7 +6,7 @@ from pathlib import Path
 
 from teleoplog.analysis.results import ResultsConfig
 from teleoplog.demo import _in_turn
-from teleoplog.prediction import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.replay.config import ReplayConfig
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from teleoplog.control.config import IKConfig
-from teleoplog.presets import paper_ik_config
+from teleoplog.predict.presets import paper_ik_config
 
 PAPER_S1_WEIGHTS = {
     "hand_weight": 1.0,            # f_i: hand positions, w_i = 1

@@ -18,7 +18,6 @@ import pytest
 from hypothesis import assume, event, given
 from hypothesis import strategies as st
 
-from teleoplog.blend import PolicyBlend
 from teleoplog.data.importers.csv_common import read_numeric_csv
 from teleoplog.data.importers.xsens import read_xsens_segments
 from teleoplog.errors import ConfigError, ImportFormatError, LogFormatError
@@ -30,6 +29,7 @@ from teleoplog.log.summary import summarize
 from teleoplog.net import FixedJitterBuffer, ForwardChannel, Receiver
 from teleoplog.net.config import parse_delay_model, parse_loss_model
 from teleoplog.net.duplication import Duplication
+from teleoplog.predict.blend import PolicyBlend
 from tests.hardening.fuzzing import FUZZ
 from tests.hardening.inputs import TEST_LOG, write_reference_log
 

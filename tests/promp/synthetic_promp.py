@@ -15,7 +15,7 @@ import numpy as np
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.home import home_vector
-from teleoplog.predictors import Observation
+from teleoplog.predict.interface import Observation
 from teleoplog.promp import Demonstration, SegmentationConfig, TrainConfig
 from teleoplog.timebase import NS_PER_S, TICK_NS
 

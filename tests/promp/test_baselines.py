@@ -1,6 +1,7 @@
 import numpy as np
 
-from teleoplog.predictors import Observation, PredictorConfig, make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import Observation, PredictorConfig
 from teleoplog.timebase import NS_PER_S, TICK_NS
 
 CHANNELS = ("a_x", "a_y")

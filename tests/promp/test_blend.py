@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from teleoplog.blend import PolicyBlend, blend_durations, sigmoid_beta
+from teleoplog.predict.blend import PolicyBlend, blend_durations, sigmoid_beta
 
 
 def test_durations_are_the_difference_in_mm_or_tenths_of_degrees_clamped():

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from synthetic_promp import CHANNELS, SEGMENTATION, replay, synth_dataset
 
-from teleoplog.predictors import PredictorConfig, make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp import (
     ChannelwisePosterior,
     JointPosterior,

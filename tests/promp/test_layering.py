@@ -20,8 +20,10 @@ def _imports(path: Path) -> set[str]:
 
 
 def test_promp_and_the_interface_never_import_the_predictors_factory():
-    below = [*sorted((PACKAGE / "promp").glob("*.py")), PACKAGE / "prediction.py",
-             PACKAGE / "blend.py"]
-    offenders = [p.name for p in below if "teleoplog.predictors" in _imports(p)]
+    interface = PACKAGE / "predict" / "interface.py"
+    below = [*sorted((PACKAGE / "promp").glob("*.py")), interface,
+             PACKAGE / "predict" / "blend.py", PACKAGE / "predict" / "baselines.py"]
+    assert all(p.is_file() for p in below)
+    offenders = [p.name for p in below if "teleoplog.predict.factory" in _imports(p)]
     assert not offenders
-    assert "teleoplog.promp.prescient" not in _imports(PACKAGE / "prediction.py")
+    assert "teleoplog.promp.prescient" not in _imports(interface)

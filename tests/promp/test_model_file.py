@@ -6,7 +6,7 @@ import pytest
 from synthetic_promp import SEGMENTATION, replay
 
 from teleoplog.errors import ModelError
-from teleoplog.predictors import make_predictor
+from teleoplog.predict.factory import make_predictor
 from teleoplog.promp import FORMAT_VERSION, ProMPModel, TrainConfig, train_model
 
 

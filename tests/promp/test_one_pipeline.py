@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from teleoplog.analysis.forecast import ProMPForecaster
-from teleoplog.predictors import Observation, PredictorConfig
+from teleoplog.predict.interface import Observation, PredictorConfig
 from teleoplog.promp.prescient import PrescientPredictor
 from teleoplog.promp.task_posterior import task_covariance_factors
 from teleoplog.promp.time_modulation import covariance_factors

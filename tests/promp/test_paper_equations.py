@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from synthetic_promp import CHANNELS, replay
 
-from teleoplog.prediction import PredictorConfig
-from teleoplog.predictors import make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp.conditioning import ChannelwisePosterior
 from teleoplog.promp.recognition import RunningDistances, TaskBank, recognise
 from teleoplog.promp.time_modulation import discrete_alpha

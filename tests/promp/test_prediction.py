@@ -3,7 +3,7 @@
 import numpy as np
 from synthetic_promp import CHANNELS
 
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp import ChannelwisePosterior, detect_motion
 from teleoplog.promp.recognition import TaskBank, recognise
 from teleoplog.promp.time_modulation import covariance_factors, likelihood_alpha

@@ -5,7 +5,8 @@ import pytest
 from synthetic_promp import CHANNELS, UNSEEN_TASK, replay, synth_motion
 
 from teleoplog.errors import ConfigError
-from teleoplog.predictors import MODES, Observation, PredictorConfig, make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import MODES, Observation, PredictorConfig
 from teleoplog.promp import detect_motion
 from teleoplog.promp.recognition import TaskBank
 from teleoplog.timebase import NS_PER_S, TICK_NS

@@ -9,7 +9,8 @@ last pose, to the last tick of the replay.
 import numpy as np
 from synthetic_promp import replay
 
-from teleoplog.predictors import PredictorConfig, make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp import Demonstration
 from teleoplog.timebase import NS_PER_S, TICK_NS
 

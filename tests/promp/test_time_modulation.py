@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from synthetic_promp import SEGMENTATION, TRAINING, synth_motion
 
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp import detect_motion, train_model
 from teleoplog.promp.time_modulation import (
     continuous_alpha,

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from synthetic_promp import UNSEEN_TASK, replay, synth_motion
 
-from teleoplog.prediction import MODES, Mode, PredictorConfig
-from teleoplog.predictors import make_predictor
+from teleoplog.predict.factory import make_predictor
+from teleoplog.predict.interface import MODES, Mode, PredictorConfig
 from teleoplog.promp.transitions import (
     TRANSITION_BY_EVENT,
     TRANSITIONS,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
-from teleoplog.predictors import PredictorConfig
+from teleoplog.predict.interface import PredictorConfig
 from teleoplog.promp import ChannelwisePosterior, Demonstration, detect_motion, train_model
 from teleoplog.promp.time_modulation import covariance_factors, likelihood_alpha
 
@@ -57,7 +57,7 @@ def test_a_held_out_recording_ends_on_the_operators_last_pose():
     the motion (6 cm away before the fix; found on leave-one-out replays of these data)."""
     from synthetic_promp import replay
 
-    from teleoplog.predictors import make_predictor
+    from teleoplog.predict.factory import make_predictor
     from teleoplog.timebase import NS_PER_S
 
     model = train_model([_load(i) for i in (1, 2, 4, 5, 6)])

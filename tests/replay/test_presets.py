@@ -8,8 +8,8 @@ from click.testing import CliRunner
 
 from teleoplog.errors import ConfigError
 from teleoplog.log import LogReader
-from teleoplog.prediction import PAPER_PREDICTOR_OPTIONS, PredictorConfig
-from teleoplog.presets import PAPER_IK_OPTIONS, paper_ik_config, preset_options
+from teleoplog.predict.interface import PAPER_PREDICTOR_OPTIONS, PredictorConfig
+from teleoplog.predict.presets import PAPER_IK_OPTIONS, paper_ik_config, preset_options
 from teleoplog.replay.api import replay_log
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.replay.robot_side import make_robot_side

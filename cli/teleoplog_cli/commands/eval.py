@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from teleoplog.preset_names import PRESETS
+from teleoplog.predict.preset_names import PRESETS
 from teleoplog.replay.config import PAPER_BACKWARD_DELAY_S, PAPER_FORWARD_DELAY
 from teleoplog_cli.options import COUNT, DELAY_S, SEED, WORKERS, output_folder
 from teleoplog_cli.progress import StageProgress

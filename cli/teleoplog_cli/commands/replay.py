@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from teleoplog.preset_names import PRESETS
+from teleoplog.predict.preset_names import PRESETS
 from teleoplog.replay.config import (
     DEFAULT_REFERENCE_LOWPASS_S,
     MESH_URIS,

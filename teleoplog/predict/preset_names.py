@@ -2,7 +2,7 @@
 the command line can list them without importing the numerical stack.
 
 ``default`` is the project's configuration; ``paper`` switches every documented deviation
-back to the paper's S1 and S17-S29 as printed (:mod:`teleoplog.presets`,
+back to the paper's S1 and S17-S29 as printed (:mod:`teleoplog.predict.presets`,
 docs/architecture.md).
 """
 

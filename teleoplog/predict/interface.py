@@ -4,9 +4,9 @@ Every 100 Hz tick the replay loop calls ``step(now_ns, new_observations, tau_b_n
 packets received since the previous tick (sorted by send stamp by the receiver; with a
 jittery forward delay most of them are older than one received at an earlier tick: the
 paper's N(750 ms, 100 ms) spreads packets sent 10 ms apart over 0.2 s) and gets a
-:class:`PredictorOutput`. The predictors themselves are in :mod:`teleoplog.predictors`
-(the baselines and the factory) and :mod:`teleoplog.promp.prescient` (the ProMP predictor);
-both depend on this module, which depends on neither.
+:class:`PredictorOutput`. The predictors themselves are in :mod:`teleoplog.predict.baselines`
+(with :mod:`teleoplog.predict.factory`) and :mod:`teleoplog.promp.prescient` (the ProMP
+predictor); all depend on this module, which depends on none of them.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.preset_names import PRESETS
+from teleoplog.predict.preset_names import PRESETS
 from teleoplog.timebase import NS_PER_S
 
 ALPHA_MODES = ("likelihood", "continuous", "discrete")

@@ -4,7 +4,7 @@
 back to the paper's S1 and S17-S29 as printed (the table in docs/architecture.md gives each
 deviation, the paper's choice, the default and the measured effect):
 
-- the predictor (:data:`teleoplog.prediction.PAPER_PREDICTOR_OPTIONS`): S18's discrete
+- the predictor (:data:`teleoplog.predict.interface.PAPER_PREDICTOR_OPTIONS`): S18's discrete
   alpha, a 1 s recognition window, S17's unscaled distances, no re-recognition, no rescue
   search, no silent-stream hand-back, S29's "variance plus 5 cm", S28's raw, unclamped
   sigmoid;
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from teleoplog.prediction import PRESETS, preset_predictor_options
+from teleoplog.predict.interface import PRESETS, preset_predictor_options
 
 __all__ = ["PAPER_IK_OPTIONS", "PRESETS", "preset_ik_options", "preset_options"]
 

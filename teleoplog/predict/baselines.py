@@ -1,48 +1,36 @@
-"""The baselines and the factory of the predictors (the interface: :mod:`teleoplog.prediction`).
+"""The baseline predictors: the delayed signal, and its constant-velocity extrapolation.
 
 Every 100 Hz tick the replay loop calls ``step(now_ns, new_observations, tau_b_ns)`` and gets
-a :class:`PredictorOutput`. Three kinds:
+a :class:`~teleoplog.predict.interface.PredictorOutput` (the interface:
+:mod:`teleoplog.predict.interface`; the factory: :mod:`teleoplog.predict.factory`):
 
 - ``"delayed"``: the latest received observation y(t - tau_f) (no compensation);
 - ``"constant-velocity"``: the latest observation extrapolated by tau_f + tau_b at the
-  velocity of the last observations;
-- ``"promp"``: the prescient predictor of Appendix IV (S17-S29),
-  :class:`teleoplog.promp.prescient.PrescientPredictor`.
+  velocity of the last observations.
 
-Common rules: ``reference`` is None only until the first (finite) observation arrives;
-observations with NaN or infinite values are skipped and counted (``skipped_non_finite``);
-an observation whose send stamp was already seen is a duplicate, skipped and counted; one
-older than the latest (out of order) does not change the delayed signal, but the ProMP still
-conditions on it. ``horizon`` holds the references of the next ``horizon_ticks`` ticks (what
-to use if the next steps bring nothing).
+Common rules (the ProMP predictor follows them too): ``reference`` is None only until the
+first (finite) observation arrives; observations with NaN or infinite values are skipped and
+counted (``skipped_non_finite``); an observation whose send stamp was already seen is a
+duplicate, skipped and counted; one older than the latest (out of order) does not change the
+delayed signal, but the ProMP still conditions on it. ``horizon`` holds the references of the
+next ``horizon_ticks`` ticks (what to use if the next steps bring nothing).
 """
 
 from __future__ import annotations
 
 from collections import deque
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from teleoplog.errors import ConfigError
-from teleoplog.prediction import (  # noqa: F401  (the interface, re-exported)
-    ALPHA_MODES,
-    MODES,
+from teleoplog.predict.interface import (
     Mode,
     Observation,
-    ObservationCounters,
     ObservationFilter,
-    Predictor,
     PredictorConfig,
     PredictorOutput,
     empty_output,
 )
 from teleoplog.timebase import NS_PER_S, TICK_NS
-
-if TYPE_CHECKING:
-    from teleoplog.promp.model import ProMPModel
-
-PREDICTOR_KINDS = ("promp", "delayed", "constant-velocity")
 
 
 class DelayedPredictor:
@@ -136,30 +124,3 @@ class ConstantVelocityPredictor:
             tau_b_ns=tau_b_ns)
 
 
-def make_predictor(kind: str, model: ProMPModel | None,
-                   config: PredictorConfig | None = None,
-                   channels: tuple[str, ...] | None = None) -> Predictor:
-    """A predictor of ``kind`` ("promp", "delayed" or "constant-velocity").
-
-    The baselines take their channels from ``model`` if given, else from ``channels``
-    (default: the 20 reference channels).
-    """
-    config = config or PredictorConfig()
-    if kind not in PREDICTOR_KINDS:
-        raise ConfigError(f"unknown predictor {kind!r} (choose from {', '.join(PREDICTOR_KINDS)})")
-    if kind == "promp":
-        if model is None:
-            raise ConfigError("the promp predictor needs a trained model (teleoplog train)")
-        from teleoplog.promp.prescient import PrescientPredictor
-
-        return PrescientPredictor(model, config)
-    if channels is None:
-        if model is not None:
-            channels = model.channels
-        else:
-            from teleoplog.channels import REFERENCE_CHANNELS
-
-            channels = REFERENCE_CHANNELS
-    if kind == "delayed":
-        return DelayedPredictor(channels, config)
-    return ConstantVelocityPredictor(channels, config)
