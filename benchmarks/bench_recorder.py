@@ -29,7 +29,7 @@ from tempfile import TemporaryDirectory
 
 import numpy as np
 
-from teleoplog.atomic import leftover_partials
+from teleoplog.files.atomic import leftover_partials
 
 ROOT = Path(__file__).resolve().parents[1]
 NAMES = tuple(f"ch{i}" for i in range(20))

@@ -10,7 +10,7 @@ non-delayed pass, the IK's settle, the model file).
 Interrupting a batch (Ctrl-C, or SIGTERM as a cluster scheduler's cancel sends) stops it
 at once: jobs not started are cancelled, the worker processes are terminated (a job in
 flight unwinds, so its ``.partial`` file is removed), and :class:`KeyboardInterrupt` is
-raised (:class:`~teleoplog.signals.Terminated` for SIGTERM). Every output left behind is
+raised (:class:`~teleoplog.files.signals.Terminated` for SIGTERM). Every output left behind is
 whole; a re-run skips them and does the rest. A worker whose parent dies (killed, even
 by SIGKILL) ends too: see :func:`_init_worker`.
 """
@@ -35,9 +35,9 @@ from typing import Any
 from threadpoolctl import threadpool_limits
 
 from teleoplog.errors import ConfigError, TeleoplogError
+from teleoplog.files.lock import OutputLock
+from teleoplog.files.signals import sigterm_raises_terminated
 from teleoplog.log.writer import partial_paths
-from teleoplog.output_lock import OutputLock
-from teleoplog.signals import sigterm_raises_terminated
 
 WORKER_STOP_TIMEOUT_S = 5.0
 """How long a terminated worker may take to unwind its job before it is killed."""
@@ -312,7 +312,7 @@ def run_jobs(
     ``tcp://host:8786``, or a ``distributed.Client``) runs on a Dask cluster.
     On Ctrl-C the batch stops (see the module's docstring) and KeyboardInterrupt is
     raised; with ``handle_signals`` (called from the main thread), SIGTERM does the same
-    and raises :class:`~teleoplog.signals.Terminated`. A job whose output is ``complete``
+    and raises :class:`~teleoplog.files.signals.Terminated`. A job whose output is ``complete``
     (by default: it exists; :func:`is_complete_log` for logs) is skipped unless ``force``.
     No more worker processes start than there are groups of jobs to run.
     """

@@ -12,7 +12,6 @@ import numpy as np
 
 from teleoplog import strict_json
 from teleoplog.analysis.tables import table_s2
-from teleoplog.atomic import write_text_atomically
 from teleoplog.batch import (
     Job,
     JobResult,
@@ -23,6 +22,7 @@ from teleoplog.batch import (
 )
 from teleoplog.data.demo_logs import find_logs, load_demonstrations, write_dataset
 from teleoplog.errors import ConfigError, TeleoplogError
+from teleoplog.files.atomic import write_text_atomically
 from teleoplog.replay.api import replay_job
 from teleoplog.replay.config import ReplayConfig
 

@@ -23,7 +23,7 @@ import click
 
 from teleoplog import __version__
 from teleoplog.errors import TeleoplogError
-from teleoplog.signals import TERMINATED_EXIT_CODE, Terminated, install_sigterm_handler
+from teleoplog.files.signals import TERMINATED_EXIT_CODE, Terminated, install_sigterm_handler
 from teleoplog_cli.lazy import LazyGroup
 
 COMMAND_MODULES: dict[str, str] = {
@@ -64,7 +64,7 @@ class TeleoplogGroup(LazyGroup):
         except click.UsageError as error:
             click.echo(f"teleoplog: error: {error.format_message()}", err=True)
             ctx.exit(2)
-        except Terminated:  # SIGTERM, as Ctrl-C: everything unwound (teleoplog.signals)
+        except Terminated:  # SIGTERM, as Ctrl-C: everything unwound (teleoplog.files.signals)
             click.echo("teleoplog: terminated", err=True)
             ctx.exit(TERMINATED_EXIT_CODE)
         except KeyboardInterrupt:

@@ -28,8 +28,8 @@ def output_file(ctx: click.Context, _param: click.Parameter, value: str | None) 
     the writer inside the command joins this lock."""
     if value is None:
         return None
-    from teleoplog.atomic import check_output_file
-    from teleoplog.output_lock import OutputLock
+    from teleoplog.files.atomic import check_output_file
+    from teleoplog.files.lock import OutputLock
 
     path = check_output_file(value)
     _check_parents_are_folders(path, "output")

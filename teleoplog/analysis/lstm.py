@@ -37,8 +37,8 @@ import numpy as np
 from teleoplog import strict_json
 from teleoplog.analysis.grid import history_windows, prediction_grid, sample_period_s, ticks
 from teleoplog.analysis.motions import EvalMotion
-from teleoplog.atomic import save_npz_atomically
 from teleoplog.errors import ConfigError, ModelError
+from teleoplog.files.atomic import save_npz_atomically
 
 LSTM_MISSING = ("LSTM skipped: PyTorch is not installed (pip install 'teleoplog[lstm]', "
                 "or pip install torch)")

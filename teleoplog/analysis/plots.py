@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from teleoplog.analysis.ahead import METHOD_LABELS, AheadErrors, horizon_key
-from teleoplog.atomic import write_bytes_atomically
+from teleoplog.files.atomic import write_bytes_atomically
 
 MATPLOTLIB_MISSING = "figures skipped: matplotlib is not installed (pip install matplotlib)"
 METHOD_COLOURS = {"promp": "#1f77b4", "lstm": "#ff7f0e", "constant_velocity": "#2ca02c",

@@ -28,10 +28,10 @@ from teleoplog.analysis.render import write_report
 from teleoplog.analysis.render.cells import replays_line
 from teleoplog.analysis.render.markdown import markdown_sweep, render_markdown
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
-from teleoplog.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
 from teleoplog.data.tasks import DATASETS
 from teleoplog.errors import TeleoplogError
+from teleoplog.files.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.net.config import parse_delay_model
 from teleoplog.net.delay import PAPER_JITTER_RATIO, ConstantDelay, NormalDelay, PaperDelay
 from teleoplog.promp.training import TrainConfig, train_model

@@ -9,7 +9,7 @@ adds and records in the ``time_base`` metadata record.
 
 The file is written to a temporary ``.<name>.<pid>.<random>.partial`` beside the target
 (created exclusively, never through a link, under the output's lock: see
-:mod:`teleoplog.atomic`), flushed to disk (fsync) and renamed into place by
+:mod:`teleoplog.files.atomic`), flushed to disk (fsync) and renamed into place by
 :meth:`LogWriter.close`, so a crash or a power cut never leaves a
 half file that looks whole; the partial file is still readable (see
 :mod:`teleoplog.log.reader`) up to its last chunk. An output never replaces one of its
@@ -27,19 +27,19 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from teleoplog import __version__, strict_json
-from teleoplog.atomic import AtomicFile, leftover_partials
 from teleoplog.errors import ConfigError
+from teleoplog.files.atomic import AtomicFile, leftover_partials
+from teleoplog.files.lock import OutputLock
 from teleoplog.log import messages as m
 from teleoplog.log import time_base as tb
 from teleoplog.log import types as t
-from teleoplog.output_lock import OutputLock
 
 LIBRARY = f"teleoplog {__version__}"
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 
 def partial_paths(path: Path) -> list[Path]:
     """The unfinished files writers of ``path`` left beside it (see
-    :func:`teleoplog.atomic.leftover_partials`)."""
+    :func:`teleoplog.files.atomic.leftover_partials`)."""
     return leftover_partials(path)
 
 

@@ -44,8 +44,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from teleoplog.atomic import check_output_file
 from teleoplog.errors import ConfigError
+from teleoplog.files.atomic import check_output_file
+from teleoplog.files.lock import OutputLock
 from teleoplog.log import LogWriter
 from teleoplog.log.packet_template import PacketTemplate
 from teleoplog.log.time_base import RECORDED_TIME_BASE
@@ -56,7 +57,6 @@ from teleoplog.net.address import LOOPBACK, udp_socket
 from teleoplog.net.defaults import DEFAULT_FLUSH_INTERVAL_S
 from teleoplog.net.rxstamp import DatagramReader
 from teleoplog.net.wire import MAX_DATAGRAM_BYTES, DataPacket, MalformedPacket, decode_packet
-from teleoplog.output_lock import OutputLock
 from teleoplog.provenance import PROVENANCE, provenance
 
 POLL_INTERVAL_S = 0.05
@@ -134,7 +134,7 @@ def check_recording_target(out: Path) -> None:
     """A live recording cannot be made again: it never replaces a log, nor the ``.partial``
     file a killed recorder left (which holds what it had flushed), unless told to
     (``overwrite``, the CLI's ``--force``). An ``out`` naming a folder is refused before,
-    as for every output (:func:`teleoplog.atomic.check_output_file`)."""
+    as for every output (:func:`teleoplog.files.atomic.check_output_file`)."""
     if os.path.lexists(out):
         raise ConfigError(f"{out} exists: a recording never replaces a file; give another "
                           f"--out, or --force to replace it")

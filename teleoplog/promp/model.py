@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from teleoplog import strict_json
-from teleoplog.atomic import save_npz_atomically
 from teleoplog.errors import ModelError
+from teleoplog.files.atomic import save_npz_atomically
 from teleoplog.promp.basis import RBFBasis
 from teleoplog.promp.segmentation import SegmentationConfig
 from teleoplog.promp.task_model import TaskModel

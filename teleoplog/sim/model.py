@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from teleoplog.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.control.robot import urdf_effort_limits
 from teleoplog.errors import ConfigError, ModelError
+from teleoplog.files.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.sim._mujoco import mujoco
 from teleoplog.sim.joints import CONTROLLED_JOINTS
 from teleoplog.sim.meshes import cluster_decimate, read_binary_stl

@@ -14,10 +14,10 @@ from pathlib import Path
 os.environ.setdefault("RUST_LOG", "off")  # Rerun's log lines would add lines to an error
 import rerun as rr  # noqa: E402
 
-from teleoplog.atomic import AtomicFile
 from teleoplog.channels import CARTESIAN_CHANNELS
 from teleoplog.control.robot import DEFAULT_MODEL
 from teleoplog.errors import ConfigError
+from teleoplog.files.atomic import AtomicFile
 from teleoplog.log import topics as tp
 from teleoplog.viz import entities as e
 from teleoplog.viz.blueprint import build_blueprint
@@ -137,7 +137,7 @@ def write_rrd(replay_log: Path, rrd: Path | None = None, *,
     """Write the Rerun recording of a replay output (default: ``OUT.rrd`` beside it).
 
     The file is written as a temporary ``.<rrd>.<pid>.<random>.partial`` (see
-    :mod:`teleoplog.atomic`) and renamed when complete; on any error the partial file is
+    :mod:`teleoplog.files.atomic`) and renamed when complete; on any error the partial file is
     removed and nothing is left under the final name. TeleoplogError
     (LogFormatError) for a file that is not MCAP or not a replay output.
     """

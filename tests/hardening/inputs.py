@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from teleoplog.atomic import leftover_partials
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demo_logs import DEMONSTRATION, load_demonstrations
 from teleoplog.data.importers.xsens import XSENS_SEGMENTS, import_xsens
+from teleoplog.files.atomic import leftover_partials
 from teleoplog.home import HOME_JOINTS
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import messages as m

@@ -32,16 +32,16 @@ import pytest
 from click.testing import CliRunner, Result
 
 from teleoplog import batch as batch_module
-from teleoplog.atomic import leftover_partials
 from teleoplog.batch import Job, run_jobs
 from teleoplog.data.importers.xsens import import_xsens
 from teleoplog.errors import ConfigError
+from teleoplog.files.atomic import leftover_partials
+from teleoplog.files.lock import OutputBusy, OutputLock, lock_path
 from teleoplog.log import LogReader
 from teleoplog.net.address import check_destination
 from teleoplog.net.logs import read_packets
 from teleoplog.net.streamer import stream_log
 from teleoplog.net.wire import encode_data, encode_hello
-from teleoplog.output_lock import OutputBusy, OutputLock, lock_path
 from teleoplog_cli.main import cli
 from tests.hardening.inputs import ROOT, SAMPLES, cli_env, split_stderr, write_segment_csv
 
@@ -221,7 +221,7 @@ def test_a_second_writer_in_one_process_is_refused_unless_it_joins_a_shared_lock
 _CONTENDER = """
 import os, sys, time
 from pathlib import Path
-from teleoplog.output_lock import OutputBusy, OutputLock
+from teleoplog.files.lock import OutputBusy, OutputLock
 
 out, rounds = Path(sys.argv[1]), int(sys.argv[2])
 held = refused = 0

@@ -17,7 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from benchmarks.bench_recorder import NAMES, RecorderProcess, kill_mid_stream
-from teleoplog.atomic import leftover_partials
+from teleoplog.files.atomic import leftover_partials
 from teleoplog.log import LogReader
 from teleoplog.log.topics import OPERATOR_REFERENCE, RECEIVED_PACKETS
 from teleoplog.net.logs import read_packets

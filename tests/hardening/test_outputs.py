@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner, Result
 
-from teleoplog.atomic import leftover_partials, save_npz_atomically, write_text_atomically
+from teleoplog.files.atomic import leftover_partials, save_npz_atomically, write_text_atomically
 from teleoplog.log import LogReader
 from teleoplog.log.topics import RECEIVED_PACKETS
 from teleoplog_cli.main import cli

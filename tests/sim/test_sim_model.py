@@ -140,10 +140,10 @@ def test_servos_are_force_limited_by_the_physical_effort_limits():
 
 
 def test_disk_cache_files_are_written_durably(tmp_path, monkeypatch):
-    """The cached model and its sidecar go through teleoplog.atomic (fsynced, renamed)."""
+    """The cached model and its sidecar go through teleoplog.files.atomic (fsynced, renamed)."""
     import os
 
-    import teleoplog.atomic
+    import teleoplog.files.atomic
 
     synced = []
     real_fsync = os.fsync
@@ -152,7 +152,7 @@ def test_disk_cache_files_are_written_durably(tmp_path, monkeypatch):
         synced.append(os.readlink(f"/proc/self/fd/{handle}"))
         real_fsync(handle)
 
-    monkeypatch.setattr(teleoplog.atomic.os, "fsync", recording_fsync)
+    monkeypatch.setattr(teleoplog.files.atomic.os, "fsync", recording_fsync)
     _load_or_compile(ModelConfig(timestep=0.0025), tmp_path)
     written = sorted(p.name for p in tmp_path.iterdir())
     assert [p.rsplit(".", 1)[1] for p in written] == ["json", "mjb"]  # no temporary left

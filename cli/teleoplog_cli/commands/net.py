@@ -43,11 +43,11 @@ def stream(log: Path, to: str, topic: str, delay_model: str | None, loss: str | 
     import numpy as np
 
     from teleoplog.errors import ConfigError
+    from teleoplog.files.signals import Terminated
     from teleoplog.net.address import check_destination, is_loopback, parse_address
     from teleoplog.net.channel import ForwardChannel
     from teleoplog.net.streamer import check_stream_options, resample_indices, stream_log
     from teleoplog.replay.stream import read_operator_stream
-    from teleoplog.signals import Terminated
 
     address = parse_address(to)
     check_destination(address[0], allow_remote=allow_remote)  # before anything is opened

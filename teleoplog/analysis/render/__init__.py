@@ -15,7 +15,7 @@ from teleoplog.analysis.evaluation import EvalReport
 from teleoplog.analysis.render.csv_rows import render_csv
 from teleoplog.analysis.render.markdown import render_markdown
 from teleoplog.analysis.render.text import render_text
-from teleoplog.atomic import write_text_atomically
+from teleoplog.files.atomic import write_text_atomically
 
 
 def render_json(report: EvalReport) -> str:

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from teleoplog.atomic import write_atomically
 from teleoplog.errors import ImportFormatError
+from teleoplog.files.atomic import write_atomically
 from teleoplog.log.mcap_file import open_regular_file
 
 FLOAT_FORMAT = "%.17g"

@@ -3,7 +3,7 @@
 Every output of the toolkit is written here (logs through :class:`AtomicFile`, the rest
 through the ``*_atomically`` functions):
 
-- the writer holds the output's lock (:class:`~teleoplog.output_lock.OutputLock`) from
+- the writer holds the output's lock (:class:`~teleoplog.files.lock.OutputLock`) from
   before the temporary file exists until after the rename: a second writer of the same
   path is refused, naming the first one's PID;
 - the temporary file is ``.NAME.<pid>.<random>.partial`` in the output's folder, created
@@ -32,7 +32,7 @@ from typing import IO, Any
 import numpy as np
 
 from teleoplog.errors import ConfigError
-from teleoplog.output_lock import OutputLock
+from teleoplog.files.lock import OutputLock
 
 OUTPUT_MODE = 0o666
 """The mode outputs are created with; the process's umask applies, as for ``open()``."""
