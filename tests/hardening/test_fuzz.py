@@ -30,6 +30,7 @@ from teleoplog.net import FixedJitterBuffer, ForwardChannel, Receiver
 from teleoplog.net.config import parse_delay_model, parse_loss_model
 from teleoplog.net.duplication import Duplication
 from teleoplog.predict.blend import PolicyBlend
+from teleoplog.timebase import SYNTHETIC_EPOCH_NS
 from tests.hardening.fuzzing import FUZZ
 from tests.hardening.inputs import TEST_LOG, write_reference_log
 
@@ -216,7 +217,14 @@ def _read_everything(path: Path) -> tuple[LogReader, list]:
 
 def _assert_only_a_tail_or_nothing_silent(reader: LogReader, caught: list, original: dict,
                                           cut: bool) -> None:
-    got = {topic: reader.raw(topic) for topic in reader.topics()}
+    """Compared on the file's own clock: the log times the file holds (the reader's
+    relative times plus its time base). The ``time_base`` metadata record, like every MCAP
+    metadata record, has no CRC: a flipped byte in it can lose the base without a word,
+    which moves the relative times but never alters a message."""
+    got = {topic: (times + reader.epoch_ns, payloads)
+           for topic, (times, payloads) in ((t, reader.raw(t)) for t in reader.topics())}
+    original = {topic: (times + SYNTHETIC_EPOCH_NS, payloads)
+                for topic, (times, payloads) in original.items()}
     if not caught:  # read without a word: then it is exactly the original's messages
         assert got.keys() == original.keys()
         for topic, (times, payloads) in original.items():
