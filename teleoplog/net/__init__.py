@@ -7,7 +7,7 @@ constant (S7, S9, S10). Live, :func:`stream_log` sends a stream over UDP and
 :class:`UdpRecorder` records what arrives into an MCAP log (wire format: :mod:`.wire`).
 """
 
-import importlib
+from teleoplog.lazy_exports import lazy_exports
 
 _EXPORTS = {
     "backward": ("BackwardChannel",),
@@ -32,14 +32,4 @@ _EXPORTS = {
 }
 """Submodule -> the names this package re-exports from it, imported on first use (so that
 a light submodule, e.g. the CLI's defaults, does not pull in the whole network stack)."""
-_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
-
-__all__ = sorted(_MODULE_OF)
-
-
-def __getattr__(name: str):
-    if name not in _MODULE_OF:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
-    globals()[name] = value
-    return value
+__all__, __getattr__ = lazy_exports(__name__, _EXPORTS, globals())
