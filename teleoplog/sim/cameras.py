@@ -9,7 +9,6 @@ be made (no EGL library, no display) the cameras are skipped: a
 
 from __future__ import annotations
 
-import contextlib
 import os
 import warnings
 
@@ -133,5 +132,7 @@ class CameraRig:
             self._renderer = None
 
     def __del__(self) -> None:
-        with contextlib.suppress(Exception):  # at interpreter shutdown nothing is left to free
+        try:  # not contextlib: at interpreter shutdown the modules may be gone already
             self.close()
+        except Exception:  # noqa: SIM105 - nothing is left to free then
+            pass
