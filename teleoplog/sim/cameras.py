@@ -132,7 +132,7 @@ class CameraRig:
             self._renderer = None
 
     def __del__(self) -> None:
-        try:  # not contextlib: at interpreter shutdown the modules may be gone already
+        try:  # noqa: SIM105 - not contextlib: at interpreter shutdown it may be gone already
             self.close()
-        except Exception:  # noqa: SIM105 - nothing is left to free then
+        except Exception:  # nothing is left to free then
             pass
