@@ -9,6 +9,7 @@ is read by ``os.wait4``.
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -112,24 +113,31 @@ def bombs(tmp_path_factory) -> dict[str, Path]:
             "no_summary": write_bomb(folder / "bomb_scan.mcap", summary=False)}
 
 
+_MEASURE = """
+import os, subprocess, sys
+child = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL)
+_, status, usage = os.wait4(child.pid, 0)
+print(os.waitstatus_to_exitcode(status), usage.ru_maxrss)
+"""
+"""A small launcher that runs the command and prints its exit code and peak RSS (KiB):
+measured from a process this small, not from the test process, whose fork copies its
+pages into the child before the exec (a full test run's 700 MB would count as the
+command's)."""
+
+
 def run_measured(*args: object, timeout: float = 300) -> tuple[int, str, float]:
     """The CLI in a subprocess: exit code, stderr, and the child's own peak RSS in MB."""
-    with open(os.devnull, "wb") as null:
-        process = subprocess.Popen([sys.executable, "-m", "teleoplog_cli", *map(str, args)],
-                                   stdout=null, stderr=subprocess.PIPE, env=cli_env())
-    deadline = time.monotonic() + timeout
-    while True:
-        pid, status, usage = os.wait4(process.pid, os.WNOHANG)
-        if pid:
-            break
-        if time.monotonic() > deadline:
-            process.kill()
-            os.wait4(process.pid, 0)
-            raise AssertionError(f"teleoplog {args} did not end within {timeout} s")
-        time.sleep(0.05)
-    process.returncode = os.waitstatus_to_exitcode(status)
-    stderr = process.stderr.read().decode() if process.stderr else ""
-    return process.returncode, stderr, usage.ru_maxrss / 1024
+    process = subprocess.Popen([sys.executable, "-c", _MEASURE, sys.executable, "-m",
+                                "teleoplog_cli", *map(str, args)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, env=cli_env(), start_new_session=True)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        raise AssertionError(f"teleoplog {args} did not end within {timeout} s") from None
+    code, peak_kib = stdout.decode().split()
+    return int(code), stderr.decode(), int(peak_kib) / 1024
 
 
 def test_the_bomb_is_small_and_valid(bombs) -> None:
