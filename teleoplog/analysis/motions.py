@@ -14,28 +14,17 @@ from pathlib import Path
 import numpy as np
 
 from teleoplog.data.demo_logs import find_logs, load_demonstration
-from teleoplog.data.tasks import BOTTLE_TASKS, BOX_TASKS
+from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING, scenario_of
 from teleoplog.errors import ConfigError
 from teleoplog.promp.segmentation import SegmentationConfig, detect_motion
 from teleoplog.timebase import NS_PER_S
 
-BOTTLE_REACHING = "bottle_reaching"
-BOX_HANDLING = "box_handling"
+__all__ = ["ALL", "BOTTLE_REACHING", "BOX_HANDLING", "GROUPINGS", "EvalMotion",
+           "load_test_motions", "scenario_of"]
+
 ALL = "all"
 """The scenario that pools every motion."""
 GROUPINGS = ("scenario", "task", "none")
-
-
-def scenario_of(task: str) -> str:
-    """The paper's scenario of a task: bottle reaching (Fig. S1) or box handling (Fig. S2).
-
-    Tasks of neither (imported datasets) are their own scenario.
-    """
-    if task in BOTTLE_TASKS or task.startswith("reach"):
-        return BOTTLE_REACHING
-    if task in BOX_TASKS or task.startswith(("pick", "place")):
-        return BOX_HANDLING
-    return task
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.demonstration import Demonstration
 from teleoplog.data.files import expand_files, find_logs  # noqa: F401 (find_logs: re-exported)
 from teleoplog.data.synth import SynthDemo, dataset_specs, synthesize
+from teleoplog.data.variability import HUMAN
 from teleoplog.errors import ConfigError, LogFormatError
 from teleoplog.log import LogReader, LogWriter
 from teleoplog.log import types as t
@@ -55,7 +56,7 @@ def write_reference_demonstration(
     return path
 
 
-def write_demonstration(path: Path, demo: SynthDemo, seed: int) -> Path:
+def write_demonstration(path: Path, demo: SynthDemo, seed: int, variability: str = HUMAN) -> Path:
     """Write one generated demonstration as an MCAP log."""
     spec = demo.spec
     info = {
@@ -67,18 +68,24 @@ def write_demonstration(path: Path, demo: SynthDemo, seed: int) -> Path:
     }
     config = {"dataset": spec.dataset, "task": spec.task, "split": spec.split,
               "repetition": spec.repetition}
+    if variability != HUMAN:
+        info["variability"] = variability
+        config["variability"] = variability
     return write_reference_demonstration(path, demo.stamps_ns, demo.values, REFERENCE_CHANNELS,
                                          info, provenance("record synth", config, seed=seed))
 
 
-def write_dataset(dataset: str, out_dir: Path, seed: int = 0) -> list[Path]:
-    """Generate a whole dataset into ``out_dir/<split>/<task>/<n>.mcap``."""
+def write_dataset(dataset: str, out_dir: Path, seed: int = 0,
+                  variability: str = HUMAN) -> list[Path]:
+    """Generate a whole dataset into ``out_dir/<split>/<task>/<n>.mcap`` (``variability``:
+    :mod:`teleoplog.data.variability`)."""
     if not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"the seed must be a whole number >= 0, got {seed!r}")
     written = []
     for spec in dataset_specs(dataset):
-        demo = synthesize(spec, seed)
-        written.append(write_demonstration(out_dir / spec.relative_path, demo, seed))
+        demo = synthesize(spec, seed, variability=variability)
+        written.append(write_demonstration(out_dir / spec.relative_path, demo, seed,
+                                           variability))
     return written
 
 

@@ -12,7 +12,7 @@ repetition to the next, and small sensor noise.
 from __future__ import annotations
 
 import zlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,6 +28,7 @@ from teleoplog.data.tasks import (
     TaskShape,
     body_part,
 )
+from teleoplog.data.variability import HUMAN, spread_vector
 from teleoplog.errors import ConfigError
 from teleoplog.home import home_vector
 from teleoplog.timebase import NS_PER_S
@@ -198,9 +199,12 @@ def correlated_noise(rng: np.random.Generator, shape: tuple[int, int],
     return noise
 
 
-def _rng_for(seed: int, spec: DemoSpec) -> np.random.Generator:
+def _rng_for(seed: int, spec: DemoSpec, stream: int = 0) -> np.random.Generator:
+    """The repetition's random stream: 0 for the tidy generator's draws, 1 for the human
+    variability's (a stream of its own, so that ``tidy`` stays the earlier generator)."""
     key = f"{spec.dataset}/{spec.split}/{spec.task}/{spec.repetition}"
-    return np.random.default_rng(np.random.SeedSequence([seed, zlib.crc32(key.encode())]))
+    entropy = [seed, zlib.crc32(key.encode())] + ([stream] if stream else [])
+    return np.random.default_rng(np.random.SeedSequence(entropy))
 
 
 def _vector(displacements: dict[str, float]) -> np.ndarray:
@@ -210,8 +214,15 @@ def _vector(displacements: dict[str, float]) -> np.ndarray:
     return np.array([displacements.get(c, 0.0) for c in REFERENCE_CHANNELS])
 
 
-def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0) -> SynthDemo:
-    """Generate one demonstration, deterministically from ``seed`` and the spec."""
+def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0,
+               variability: str = HUMAN,
+               spread_table: Mapping[str, Mapping[str, float]] | None = None) -> SynthDemo:
+    """Generate one demonstration, deterministically from ``seed`` and the spec.
+
+    ``variability`` ``human`` (the default) adds the calibrated spread of human operators
+    (:mod:`teleoplog.data.variability`; ``spread_table`` replaces its table), ``tidy``
+    leaves the generator's own variation only.
+    """
     rng = _rng_for(seed, spec)
     shape = spec.shape
     duration = shape.duration_s * rng.uniform(1.0 - SPEED_SPREAD, 1.0 + SPEED_SPREAD)
@@ -229,6 +240,11 @@ def synthesize(spec: DemoSpec, seed: int, rate_hz: float = 100.0) -> SynthDemo:
                      "neck_yaw": -2.0 * dy, "torso_pitch": 1.0 * dx})
     via = _vector(shape.via) * (1.0 + spread(rng, VIA_SPREAD, len(REFERENCE_CHANNELS)))
     via += _vector(OBSTACLE_DETOURS[spec.obstacle]) * (1.0 + spread(rng, DETOUR_SPREAD, 1)[0])
+    human = spread_vector(spec.task, variability, spread_table)
+    if human.any():
+        own = _rng_for(seed, spec, stream=1)
+        goal += human * spread(own, 1.0, human.size)
+        via += human * spread(own, 1.0, human.size)
     start = home_vector() + _vector(shape.start)
     start += np.where(cartesian, rng.normal(0.0, 0.002, start.size),
                       rng.normal(0.0, 0.005, start.size))

@@ -204,3 +204,20 @@ OBSTACLE_DETOURS: dict[str, dict[str, float]] = {
     "between_two": {"r_hand_z": 0.038, "r_hand_y": -0.038},
 }
 """Detours of the right hand around an obstacle (a mid-motion bump), Fig. S3."""
+
+
+BOTTLE_REACHING = "bottle_reaching"
+BOX_HANDLING = "box_handling"
+"""The paper's two scenarios of Dataset Multiple Tasks (Fig. S1, S2)."""
+
+
+def scenario_of(task: str) -> str:
+    """The paper's scenario of a task: bottle reaching (Fig. S1) or box handling (Fig. S2).
+
+    Tasks of neither (imported datasets) are their own scenario.
+    """
+    if task in BOTTLE_TASKS or task.startswith("reach"):
+        return BOTTLE_REACHING
+    if task in BOX_TASKS or task.startswith(("pick", "place")):
+        return BOX_HANDLING
+    return task
