@@ -24,13 +24,12 @@ from teleoplog.analysis.evaluation import EvalConfig, EvalReport, run_evaluation
 from teleoplog.analysis.feedback import parse_sweep
 from teleoplog.analysis.lstm import LSTMConfig
 from teleoplog.analysis.paper_tables import PAPER_CHANNELS, PAPER_TABLE_S1, PAPER_TABLE_S2
-from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING
 from teleoplog.analysis.render import write_report
 from teleoplog.analysis.render.cells import replays_line
 from teleoplog.analysis.render.markdown import markdown_sweep, render_markdown
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
-from teleoplog.data.tasks import DATASETS
+from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING, DATASETS
 from teleoplog.errors import TeleoplogError
 from teleoplog.files.atomic import write_bytes_atomically, write_text_atomically
 from teleoplog.net.config import parse_delay_model
