@@ -40,7 +40,18 @@ DATASET = "multiple-tasks"
 """Table S1 is the paper's on Dataset Multiple Tasks."""
 SCENARIOS = (BOX_HANDLING, BOTTLE_REACHING)
 BAND = (0.67, 1.5)
-"""Issue 20: every channel's no-obs RMS within these multiples of the paper's."""
+"""Issue 20: every channel's no-obs RMS within these multiples of the paper's (all but the
+exceptions of :data:`TARGET_RATIO` below the band)."""
+TARGET_RATIO: dict[tuple[str, str], float] = {(BOX_HANDLING, "com_x"): 0.35}
+"""The ratio to the paper's a channel is fitted to where 1 is not (every other: 1).
+
+Box handling's com x is the one channel kept out of the band, by our robot side: with
+independent per-channel deviations, a CoM reference moved by the paper's spread (up to
+8 cm from its start at 2 std) together with a leaning torso makes the simulated iCub
+(whole-body IK, MuJoCo) fall: on 8 of the 95 Multiple Tasks logs at 1.0, on 4 at 0.7 and
+on none at 0.35 (the three values tried; tests/sim/test_sim_sample_motions.py). A
+generator whose trunk deviations keep the operator balanced (correlated CoM, waist and
+torso) would lift this limit."""
 
 SpreadTable = Mapping[str, Mapping[str, float]]
 
@@ -111,7 +122,8 @@ def calibration_rows(seed: int = 0) -> list[CalibrationRow]:
 def calibrate(seed: int = 0, rounds: int = 5) -> dict[str, dict[str, float]]:
     """Fit the spread table so that every channel's no-obs RMS equals the paper's."""
     base = no_obs_table(seed, TIDY)
-    spreads = {s: {c: paper_no_obs(s, c) for c, _ in PAPER_CHANNELS} for s in SCENARIOS}
+    spreads = {s: {c: paper_no_obs(s, c) * TARGET_RATIO.get((s, c), 1.0)
+                   for c, _ in PAPER_CHANNELS} for s in SCENARIOS}
     for _ in range(rounds):
         measured = no_obs_table(seed, HUMAN, spreads)
         for scenario in SCENARIOS:
@@ -121,7 +133,8 @@ def calibrate(seed: int = 0, rounds: int = 5) -> dict[str, dict[str, float]]:
                 if s <= 0.0 or r <= b:
                     continue
                 gain = np.sqrt(r**2 - b**2) / s
-                target = paper_no_obs(scenario, channel)
+                target = paper_no_obs(scenario, channel) * TARGET_RATIO.get((scenario, channel),
+                                                                            1.0)
                 spreads[scenario][channel] = float(np.sqrt(max(target**2 - b**2, 0.0)) / gain)
     return spreads
 

@@ -24,12 +24,12 @@ import numpy as np
 
 from teleoplog.channels import REFERENCE_CHANNELS
 from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING, scenario_of
+from teleoplog.data.variability_names import HUMAN, TIDY, VARIABILITIES
 from teleoplog.errors import ConfigError
 
-HUMAN = "human"
-TIDY = "tidy"
-VARIABILITIES = (HUMAN, TIDY)
-"""The generator's variability settings; ``human`` is the default."""
+__all__ = ["HUMAN", "HUMAN_SPREAD", "MIRRORED", "TIDY", "VARIABILITIES",
+           "spread_vector"]
+
 
 HUMAN_SPREAD: dict[str, dict[str, float]] = {
     BOTTLE_REACHING: {
@@ -40,7 +40,7 @@ HUMAN_SPREAD: dict[str, dict[str, float]] = {
     BOX_HANDLING: {
         "neck_yaw": 0.201, "torso_pitch": 0.245, "torso_roll": 0.182, "torso_yaw": 0.276,
         "r_shoulder_yaw": 0.229, "r_elbow": 0.313, "r_wrist_prosup": 0.174,
-        "r_hand_x": 0.0518, "r_hand_y": 0.0524, "r_hand_z": 0.0309, "com_x": 0.0393,
+        "r_hand_x": 0.0518, "r_hand_y": 0.0524, "r_hand_z": 0.0309, "com_x": 0.0122,
         "com_y": 0.0204, "waist_z": 0.0482},
 }
 """Std of a repetition's own goal and excursion deviation, per scenario and channel of the

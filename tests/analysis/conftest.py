@@ -39,3 +39,31 @@ def multiple_tasks(trained_models):
     motions, _ = load_test_motions([SAMPLE_LOGS / "multiple-tasks" / "test"], model.channels,
                                    model.segmentation)
     return model, motions
+
+
+@pytest.fixture(scope="session")
+def tidy_sample_logs(tmp_path_factory) -> Path:
+    """The three sample datasets from the tidy generator (the sample logs before issue 20,
+    ``record synth --variability tidy``): motions much tidier than people."""
+    from teleoplog.data.demo_logs import write_dataset
+
+    folder = tmp_path_factory.mktemp("tidy_samples")
+    for dataset in ("multiple-tasks", "obstacles", "goals"):
+        write_dataset(dataset, folder / dataset, 0, variability="tidy")
+    return folder
+
+
+@pytest.fixture(scope="session")
+def trained_on(tmp_path_factory):
+    """``trained_on(logs, dataset)``: a model file trained on ``logs/dataset/train``."""
+    folder = tmp_path_factory.mktemp("models_of")
+    made: dict[tuple[Path, str], Path] = {}
+
+    def train(logs: Path, dataset: str) -> Path:
+        if (logs, dataset) not in made:
+            path = folder / f"{len(made)}_{dataset}.npz"
+            train_model(load_demonstrations([logs / dataset / "train"]), TrainConfig()).save(path)
+            made[(logs, dataset)] = path
+        return made[(logs, dataset)]
+
+    return train

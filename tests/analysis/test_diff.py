@@ -109,11 +109,18 @@ def test_an_old_layout_and_a_new_layout_replay_compare_by_value(tmp_path):
     from teleoplog.replay.api import replay_log
     from teleoplog.replay.config import ReplayConfig
 
+    from teleoplog.data.demo_logs import write_demonstration
+    from teleoplog.data.synth import dataset_specs, synthesize
+
     root = Path(__file__).resolve().parents[2]
     old = root / "tests" / "data" / "old_format" / "replay_noik.mcap"
     new = tmp_path / "new.mcap"
-    replay_log(root / "sample_logs" / "multiple-tasks" / "test" / "pick_low" / "1.mcap", new,
-               None, ReplayConfig(predictor="delayed", ik=False, seed=1))
+    # The fixture replays test/pick_low/1 as the sample logs were then: the tidy generator.
+    spec = next(s for s in dataset_specs("multiple-tasks")
+                if (s.split, s.task, s.repetition) == ("test", "pick_low", 1))
+    source = write_demonstration(tmp_path / "pick_low_1.mcap",
+                                 synthesize(spec, 0, variability="tidy"), 0, "tidy")
+    replay_log(source, new, None, ReplayConfig(predictor="delayed", ik=False, seed=1))
     report = diff_logs(old, new)
     compared = {c.topic for c in report.channels}
     assert {"/operator/reference", "/operator/feedback", "/controller/reference"} <= compared

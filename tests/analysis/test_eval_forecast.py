@@ -75,13 +75,25 @@ def _mean_rms(per_motion, portion, columns):
                     if e.portion == portion], axis=0)
 
 
-def test_table_s1_conditioning_improves_on_the_mean(multiple_tasks):
+def test_table_s1_conditioning_improves_on_the_mean(multiple_tasks, tidy_sample_logs,
+                                                     trained_on):
     model, motions = multiple_tasks
     forecaster = ProMPForecaster(model)
     per_motion = [portion_errors(m, forecaster) for m in motions]
     assert all(errors[0].portion == "no_obs" and errors[0].correct for errors in per_motion)
     hands = [model.channels.index(c) for c in model.channels if "hand" in c]
-    assert np.all(_mean_rms(per_motion, "half", hands) < _mean_rms(per_motion, "no_obs", hands))
+    half, no_obs = _mean_rms(per_motion, "half", hands), _mean_rms(per_motion, "no_obs", hands)
+    # With the operators' spread (issue 20) the hands' x and y, and the hands as a whole,
+    # improve after half of the motion; z (lifting, lowering: the mid-motion excursion,
+    # which varies apart from the goal) does not always.
+    xy = [i for i, c in enumerate(c for c in model.channels if "hand" in c) if c[-1] != "z"]
+    assert np.all(half[xy] < no_obs[xy]) and half.mean() < 0.9 * no_obs.mean()
+    # On the tidy generator, every hand coordinate does.
+    tidy_model = ProMPModel.load(trained_on(tidy_sample_logs, "multiple-tasks"))
+    tidy_motions, _ = load_test_motions([tidy_sample_logs / "multiple-tasks" / "test"],
+                                        tidy_model.channels, tidy_model.segmentation)
+    tidy = [portion_errors(m, ProMPForecaster(tidy_model)) for m in tidy_motions]
+    assert np.all(_mean_rms(tidy, "half", hands) < _mean_rms(tidy, "no_obs", hands))
     rows = [{e.portion: dict(zip(model.channels, e.rms.tolist(), strict=True)) for e in errs}
             for errs in per_motion]
     table = table_s1(rows, model.channels)
@@ -94,20 +106,28 @@ def test_table_s1_conditioning_improves_on_the_mean(multiple_tasks):
     assert markdown_table_s1(table).count("\n") == len(model.channels) + 1
 
 
+@pytest.mark.parametrize("variability", ["tidy", "human"])
 @pytest.mark.parametrize("dataset", ["obstacles", "goals"])
-def test_prediction_follows_the_operators_own_way(dataset, trained_models, sample_logs):
-    """Fig. S3/S4: after half of the motion, well below following the learned mean."""
-    model = ProMPModel.load(trained_models[dataset])
-    motions, _ = load_test_motions([sample_logs / dataset / "test"], model.channels,
+def test_prediction_follows_the_operators_own_way(dataset, variability, sample_logs,
+                                                  tidy_sample_logs, trained_on):
+    """Fig. S3/S4: after half of the motion, below following the learned mean."""
+    logs = tidy_sample_logs if variability == "tidy" else sample_logs
+    model = ProMPModel.load(trained_on(logs, dataset))
+    motions, _ = load_test_motions([logs / dataset / "test"], model.channels,
                                    model.segmentation)
     forecaster = ProMPForecaster(model)
     per_motion = [portion_errors(m, forecaster) for m in motions]
     hands = _hand_columns(model)
     half, mean = _mean_rms(per_motion, "half", hands), _mean_rms(per_motion, "no_obs", hands)
-    # Measured: 0.54 (Obstacles) of the mean-following error on the sample logs of the
-    # sub-movement generator; the detours are a small part of each motion.
-    assert half.mean() < 0.6 * mean.mean()
-    assert np.all(half < mean)
+    # Measured on the tidy generator: 0.54 (Obstacles) of the mean-following error; the
+    # detours are a small part of each motion. With the operators' spread (issue 20) the
+    # spread dominates and the gain is smaller (0.62 Obstacles, 0.79 Goals), and r_hand_y
+    # after half of the motion is worse than the mean (5.4 against 5.1 cm, Obstacles): with
+    # 6-7 demonstrations the learned covariance ties the mid-motion to the end wrongly, as
+    # on the real recordings (docs/predictor.md, "On real motion").
+    assert half.mean() < (0.6 if variability == "tidy" else 0.9) * mean.mean()
+    if variability == "tidy":
+        assert np.all(half < mean)
 
 
 def test_other_alpha_modes_forecast_too(multiple_tasks):

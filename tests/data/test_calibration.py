@@ -10,7 +10,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from teleoplog.analysis.calibration import BAND, calibrate, calibration_rows, markdown_table
+from teleoplog.analysis.calibration import (
+    BAND,
+    TARGET_RATIO,
+    calibrate,
+    calibration_rows,
+    markdown_table,
+)
 from teleoplog.data.demo_logs import load_demonstration
 from teleoplog.data.synth import dataset_specs, synthesize
 from teleoplog.data.variability import HUMAN_SPREAD, TIDY, spread_vector
@@ -23,10 +29,18 @@ def rows():
 
 
 def test_every_channel_of_both_scenarios_is_within_the_band_of_the_paper(rows):
+    """All but box handling's com x, kept at 0.35x so that the simulated robot stays up
+    (TARGET_RATIO's docstring)."""
     assert len(rows) == 26
+    assert set(TARGET_RATIO) == {("box_handling", "com_x")}
     outside = [f"{r.scenario} {r.channel}: {r.ratio:.2f}" for r in rows
-               if not BAND[0] <= r.ratio <= BAND[1]]
+               if not BAND[0] <= r.ratio <= BAND[1]
+               and (r.scenario, r.channel) not in TARGET_RATIO]
     assert not outside
+    for row in rows:
+        target = TARGET_RATIO.get((row.scenario, row.channel))
+        if target is not None:
+            assert row.ratio == pytest.approx(target, rel=0.05)
 
 
 def test_the_tidy_generator_was_far_below_the_paper(rows):

@@ -81,18 +81,27 @@ def test_motions_rest_then_move_in_sub_movements(dataset):
         assert 0.05 < smooth.max() < 0.3, "peak hand speeds like a scaled human's"
 
 
-def test_onsets_are_sharp_and_resting_hands_stay_below_the_onset_speed():
+@pytest.mark.parametrize("variability", ["tidy", "human"])
+def test_onsets_are_sharp_and_resting_hands_stay_below_the_onset_speed(variability):
     """The demo detects motions from 2 cm/s: the resting hands' 100-ms speed stays well
-    below, and a motion passes it within 0.5 s of its start, every time."""
+    below, and a motion passes it within 0.5 s of its start (tidy: every time; with the
+    human spread, whose hands may first move little: 9 in 10, and all within 1 s)."""
     config = SegmentationConfig(speed_threshold=0.02)
     groups = config.groups(REFERENCE_CHANNELS)
+    lags = []
     for spec in dataset_specs("multiple-tasks"):
-        demo = synthesize(spec, 0)
+        demo = synthesize(spec, 0, variability=variability)
         speeds = backward_speeds(demo.stamps_ns, demo.values, groups, config.velocity_window_ns)
         onset = int(demo.onset_s * 100)
         assert speeds[:onset].max() < 0.65 * config.speed_threshold
         detected, _ = detect_motion(demo.stamps_ns, demo.values, REFERENCE_CHANNELS, config)
-        assert 0 < (detected - onset) / 100 < 0.5
+        lags.append((detected - onset) / 100)
+    lags = np.array(lags)
+    assert np.all(lags > 0)
+    if variability == "tidy":
+        assert np.all(lags < 0.5)
+    else:
+        assert np.mean(lags < 0.5) >= 0.9 and np.all(lags < 1.0), np.sort(lags)[-5:]
 
 
 def test_sub_movements_add_up_to_the_goal():

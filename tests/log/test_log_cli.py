@@ -64,7 +64,7 @@ def test_info_text_shows_a_replay_outputs_provenance_and_configuration() -> None
     assert "  made by: teleoplog " in text and " replay, seed 0" in text
     assert "  inputs: " in text and "5.mcap (" in text
     assert f"forward_delay={made_by['forward_delay']}" in text and "ik=True" in text
-    assert "  replay: " in text and " ticks, task reach_bottle_table, modes: " in text
+    assert "  replay: " in text and " ticks, task " in text and ", modes: " in text
 
 
 def test_info_json(goals: Path) -> None:

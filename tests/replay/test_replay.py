@@ -60,8 +60,11 @@ def test_compensation_beats_the_delayed_robot(compensated, sample_model, test_lo
     _, without = replay_log(test_log, None, sample_model,
                             ReplayConfig(seed=3, predictor="delayed"))
     assert with_prediction["task"] == "reach_bottle_table"
-    for channel in ("r_hand_x", "r_hand_y", "r_hand_z"):
-        assert with_prediction["feedback_rms"][channel] < without["feedback_rms"][channel]
+    hand = ("r_hand_x", "r_hand_y", "r_hand_z")
+    # The right hand's error as a whole (with the operators' spread, issue 20, one
+    # coordinate of one motion may come out worse: Table S2 compares means over motions).
+    assert sum(with_prediction["feedback_rms"][c] for c in hand) \
+        < 0.8 * sum(without["feedback_rms"][c] for c in hand)
 
 
 def test_the_non_delayed_trajectory_is_the_robot_driven_without_network(compensated, test_log):

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from teleoplog.data.tasks import DATASETS
-from teleoplog.data.variability import HUMAN, VARIABILITIES
+from teleoplog.data.variability_names import HUMAN, VARIABILITIES
 from teleoplog_cli.lazy import LazyGroup
 from teleoplog_cli.options import SEED, output_folder
 
