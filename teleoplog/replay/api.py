@@ -148,7 +148,12 @@ def _replay(source: Path, out: Path | None, model_path: Path | None, config: Rep
     if config.ik:
         _check_ik_channels(channels, "the model" if model is not None else str(source))
     predictor_config = PredictorConfig(**config.predictor_options)
-    predictor = make_predictor(config.predictor, model, predictor_config, channels=channels)
+    truth = None
+    if config.predictor == "oracle":  # the operator's true stream: the replayed log itself
+        ideal = stream.on_channels(channels)
+        truth = (ideal.stamps_ns, ideal.values)
+    predictor = make_predictor(config.predictor, model, predictor_config, channels=channels,
+                               truth=truth)
     robot = make_robot_side(config.robot_side, config.ik, channels, config.robot_model,
                             reference_lowpass_s=config.reference_lowpass_s,
                             ik_options=config.ik_options)

@@ -13,7 +13,9 @@ from typing import Any
 from teleoplog.errors import ConfigError
 from teleoplog.timebase import NS_PER_S
 
-PREDICTORS = ("promp", "delayed", "constant-velocity")
+PREDICTORS = ("promp", "delayed", "constant-velocity", "oracle")
+"""``oracle``: the perfect predictor given the replayed log's own stream (Table S2's
+bound, :mod:`teleoplog.predict.oracle`)."""
 ROBOT_SIDES = ("kinematic", "simulated")
 PAPER_FORWARD_DELAY = "paper:tau_fd=0.75"
 """Table S2 / S6: tau_f = 750 ms + N(0, 2/15 x 750 ms = 100 ms)."""
