@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,7 @@ from teleoplog.analysis.render.cells import replays_line
 from teleoplog.analysis.render.markdown import markdown_sweep, render_markdown
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
+from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
 from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING, DATASETS
 from teleoplog.errors import TeleoplogError
 from teleoplog.files.atomic import write_bytes_atomically, write_text_atomically
@@ -37,6 +38,9 @@ from teleoplog.net.delay import PAPER_JITTER_RATIO, ConstantDelay, NormalDelay, 
 from teleoplog.promp.training import TrainConfig, train_model
 from teleoplog.replay.config import ReplayConfig
 from teleoplog.timebase import NS_PER_S
+
+if TYPE_CHECKING:
+    from teleoplog.analysis.real_motion import LeaveOneOut
 
 DATASET_TITLES = {"multiple-tasks": "Multiple Tasks", "obstacles": "Obstacles",
                   "goals": "Goals"}
@@ -61,12 +65,17 @@ class ResultsConfig:
     preset: str = "default"
     """The options' preset ("paper": S1 and S17-S29 as printed,
     :mod:`teleoplog.predict.presets`)."""
+    real_motion: bool = True
+    """Add the section on the shared Xsens recordings (:func:`real_motion_section`)."""
+    recordings: Path | None = None
+    """The Xsens recordings (None: ``shared_path(XSENS_RECORDINGS)``)."""
 
     @classmethod
     def quick(cls, sample_logs: Path, work: Path, workers: int = 2,
-              preset: str = "default") -> ResultsConfig:
+              preset: str = "default", real_motion: bool = False) -> ResultsConfig:
         return cls(sample_logs, work, workers, ik=False, lstm=LSTMConfig(epochs=2, n_seeds=1),
-                   sweep_s=(0.5, 1.5), sweep_limit=2, limit=9, preset=preset)
+                   sweep_s=(0.5, 1.5), sweep_limit=2, limit=9, preset=preset,
+                   real_motion=real_motion)
 
     @property
     def replay(self) -> ReplayConfig:
@@ -286,6 +295,8 @@ class ResultsPage:
     commit: str
     config: ResultsConfig
     discussion: str
+    real_motion: tuple[str, ...] = ()
+    """The lines of the real-motion section (empty: not made)."""
 
     @property
     def main(self) -> EvalReport:
@@ -319,7 +330,8 @@ def _header(page: ResultsPage) -> list[str]:
         "numbers are comparable in kind, not in value. Paper numbers are copied from the "
         "supplementary material (Tables S1, S2).",
         "",
-    ]
+    ] + (["The section \"Real motion\" is the exception: real recordings of a person.", ""]
+         if page.real_motion else [])
 
 
 def _setting(page: ResultsPage) -> list[str]:
@@ -424,6 +436,10 @@ def _other_datasets(page: ResultsPage) -> list[str]:
     return lines
 
 
+def _real_motion(page: ResultsPage) -> list[str]:
+    return list(page.real_motion)
+
+
 def _discussion_and_appendix(page: ResultsPage) -> list[str]:
     lines = ["## Discussion", "", page.discussion, "",
              "## Appendix: the full reports", "",
@@ -440,15 +456,16 @@ SCENARIOS = ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING, "Bottle reaching"
 
 SECTIONS: tuple[Callable[[ResultsPage], list[str]], ...] = (
     _header, _setting, _table_s1_section, _table_s2_section, _ahead_section, _sweep_section,
-    _other_datasets, _discussion_and_appendix,
+    _other_datasets, _real_motion, _discussion_and_appendix,
 )
 """The page's sections in order: a new section is a function of the page added here."""
 
 
 def render_results(reports: dict[str, EvalReport], figures: dict[str, str], commit: str,
-                   config: ResultsConfig, discussion: str) -> str:
+                   config: ResultsConfig, discussion: str,
+                   real_motion: list[str] | None = None) -> str:
     """The Markdown page: every section of :data:`SECTIONS`, in order."""
-    page = ResultsPage(reports, figures, commit, config, discussion)
+    page = ResultsPage(reports, figures, commit, config, discussion, tuple(real_motion or ()))
     lines = [line for section in SECTIONS for line in section(page)]
     return "\n".join(lines).rstrip() + "\n"
 
@@ -463,7 +480,138 @@ def generate_results(doc: Path, config: ResultsConfig,
         reports[dataset] = _evaluate(dataset, config, on_stage, tick)
     figures = _copy_figures(reports["multiple-tasks"], doc.parent / "images" / "results",
                             "mt" if config.preset == "default" else f"mt-{config.preset}")
+    real_motion = None
+    if config.real_motion:
+        if on_stage:
+            on_stage("== real motion (the shared Xsens recordings)", 0)
+        real_motion = real_motion_section(config.recordings or shared_path(XSENS_RECORDINGS),
+                                          config.work / "real_motion")
     commit = source_commit(Path(__file__).resolve().parents[2])
-    text = render_results(reports, figures, commit, config, _kept_discussion(doc))
+    text = render_results(reports, figures, commit, config, _kept_discussion(doc),
+                          real_motion)
     write_text_atomically(doc, text)
     return doc
+
+
+REAL_MOTION_TITLE = "## Real motion: the shared Xsens recordings"
+
+
+def _shown(folder: Path) -> Path:
+    """The recordings folder as the page may show it: no path of this machine."""
+    return Path(XSENS_RECORDINGS) if folder == shared_path(XSENS_RECORDINGS) else Path(folder.name)
+
+
+def _cm(value: float) -> str:
+    return f"{value * 100:.2f}"
+
+
+def _mm(value: float) -> str:
+    return f"{value * 1000:.2f}"
+
+
+def _s2_table(rows: list) -> list[str]:
+    """Table S2 with the oracle, per recording and hand coordinate (mm), and a summary."""
+    lines = ["| recording | channel | ProMP | delayed | oracle | delayed - ProMP | "
+             "delayed - oracle | captured |", "|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        share = row.share
+        lines.append(f"| {row.recording} | {row.channel} | {_mm(row.promp)} | "
+                     f"{_mm(row.delayed)} | {_mm(row.oracle)} | {_mm(row.delayed - row.promp)} | "
+                     f"{_mm(row.attainable)} | {'-' if share is None else f'{share:.2f}'} |")
+    gained = sum(r.delayed - r.promp for r in rows)
+    attainable = sum(r.attainable for r in rows)
+    worse = sum(1 for r in rows if r.promp > r.delayed)
+    oracle_worse = sum(1 for r in rows if r.oracle > r.delayed)
+    total = (f" ({gained / attainable:.0%} of it)" if attainable > 0 else "")
+    return lines + ["", f"Summed over the {len(rows)} rows, the ProMP reduces the feedback RMS "
+                    f"by {gained * 1000:.2f} mm and the oracle by {attainable * 1000:.2f} mm"
+                    f"{total}; the ProMP is worse than delayed on {worse} rows, the oracle on "
+                    f"{oracle_worse}. `captured` is (delayed - ProMP) / (delayed - oracle), "
+                    "left out (-) where the oracle gains less than 0.1 mm."]
+
+
+def real_motion_section(recordings: Path, work: Path,
+                        prepared: LeaveOneOut | None = None) -> list[str]:
+    """The page's section on the shared Xsens recordings, leave-one-out: Table S1, the
+    forecasts 1 s and 2 s ahead, Table S2 with the oracle bound, the falls. One line
+    saying why when the recordings are absent. ``work`` keeps the logs and models
+    (``prepared``: the leave-one-out of ``recordings`` already made, e.g. by a test)."""
+    from itertools import pairwise
+
+    from teleoplog.analysis.real_motion import (
+        HOLD_S,
+        ahead_medians,
+        falls,
+        prepare_leave_one_out,
+        table_s1,
+        table_s2,
+    )
+    from teleoplog.channels import HAND_CHANNELS
+    from teleoplog.predict.interface import PredictorConfig
+    from teleoplog.replay.config import DEFAULT_REFERENCE_LOWPASS_S
+
+    recordings = Path(recordings)
+    if not recordings.is_dir() or not any(recordings.glob("p*.csv")):
+        return [f"Real motion (the shared Xsens recordings): skipped, "
+                f"{missing_reason(_shown(recordings))}.", ""]
+    loo = prepared or prepare_leave_one_out(recordings, work)
+    n = len(loo.references)
+    replay = ReplayConfig().to_dict()
+    window_s = PredictorConfig().recognition_window_ns / NS_PER_S
+    lines = [REAL_MOTION_TITLE, "",
+             f"The {n} \"put aside box\" recordings of one person (Xsens MVN, "
+             f"`../shared/{XSENS_RECORDINGS}`, not in the repository; `putaside/k` is "
+             f"`p{{k+1}}.csv`), imported at 100 Hz and retargeted to the iCub (S2); each is "
+             f"predicted by a model trained on the other {n - 1} (leave-one-out). Replays: "
+             f"the paper's delays ({delay_law(replay)}, backward {replay['backward_delay_s']:g} "
+             f"s), seed {replay['seed']}, predictor defaults.", ""]
+    s1 = table_s1(loo)
+    portions = [p for p in TABLE_S1_PORTIONS if p in s1]
+    lines += ["### Table S1, leave-one-out (cm)", "",
+              "RMS of the prediction against the rest of the motion, mean over the held-out "
+              f"recordings; `recognition` observes {window_s:g} s after the onset.", "",
+              "| channel | " + " | ".join(TABLE_S1_LABELS[p] for p in portions) + " |",
+              "|---|" + "---|" * len(portions)]
+    for i, channel in enumerate(HAND_CHANNELS):
+        lines.append(f"| {channel} | " + " | ".join(_cm(s1[p][i]) for p in portions) + " |")
+    decreasing = sum(1 for i in range(len(HAND_CHANNELS))
+                     if all(s1[a][i] > s1[b][i] for a, b in pairwise(portions)))
+    lines += ["", f"The error decreases at every step on {decreasing} of "
+              f"{len(HAND_CHANNELS)} hand coordinates; after half of the motion it is below "
+              f"the no-observation error on "
+              f"{int(np.sum(s1['half'] < s1['no_obs']))} of {len(HAND_CHANNELS)}.", ""]
+    ahead = ahead_medians(loo)
+    lines += ["### Forecasts 1 s and 2 s ahead (hands, cm)", "",
+              "S30 error of the point predicted ahead, median over the held-out recordings' "
+              "hand coordinates (pooled).", "",
+              "| ahead | ProMP | delayed | ProMP / delayed |", "|---|---|---|---|"]
+    for key, methods in ahead.items():
+        lines.append(f"| {key[:-1]} s | {_cm(methods['promp'])} | {_cm(methods['delayed'])} | "
+                     f"{methods['promp'] / methods['delayed']:.2f} |")
+    lines += ["", "The ProMP's median is "
+              + "; ".join(f"{m['promp'] / m['delayed']:.0%} of the delayed one's "
+                          f"{k[:-1]} s ahead"
+                          for k, m in ahead.items()) + ".", ""]
+    lines += ["### Table S2 with the oracle bound (mm)", "",
+              "Feedback RMS against the non-delayed trajectory per recording and hand "
+              "coordinate, kinematic robot side. The oracle is a perfect predictor from the "
+              "first moment the design allows (`teleoplog.predict.oracle`): the delayed "
+              f"signal until an observation sent {window_s:g} s after the onset has arrived, "
+              "then the operator's true value tau_b ahead, blended in as the ProMP is "
+              "(S27, S28).", ""]
+    for held in (False, True):
+        title = (f"With the final pose held {HOLD_S:g} s longer" if held
+                 else "The recordings as they are")
+        lines += [f"#### {title}", "", *_s2_table(table_s2(loo, held)), ""]
+    default, paper = falls(loo), falls(loo, reference_lowpass_s=0.0)
+    replays = 2 * n
+    lines += ["### Falls (simulated robot side)", "",
+              f"ProMP and delayed on the {n} recordings ({replays} replays), MuJoCo robot "
+              "side.", "",
+              "| reference low-pass | falls | where |", "|---|---|---|",
+              f"| {DEFAULT_REFERENCE_LOWPASS_S:g} s (default) | {len(default)} of {replays} | "
+              f"{', '.join(default) or '-'} |",
+              f"| 0 (the paper's) | {len(paper)} of {replays} | {', '.join(paper) or '-'} |",
+              "", f"With the default options the robot falls on {len(default)} of {replays} "
+              f"replays; without the reference low-pass on {len(paper)}.", ""]
+    return lines
