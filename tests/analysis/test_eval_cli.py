@@ -170,7 +170,7 @@ def test_results_page_is_generated_and_keeps_its_discussion(sample_logs, tmp_pat
     doc.write_text(f"old page\n{DISCUSSION_START}\nWhy they differ.\n{DISCUSSION_END}\n")
     config = ResultsConfig(sample_logs, tmp_path / "work", workers=2, ik=False,
                            lstm=LSTMConfig(epochs=1, n_seeds=1), sweep_s=(1.0,),
-                           sweep_limit=1, limit=3)
+                           sweep_limit=1, limit=3, real_motion=False)
     generate_results(doc, config)
     text = doc.read_text()
     assert "old page" not in text and "Why they differ." in text

@@ -62,4 +62,18 @@ def test_the_page_is_its_sections_in_order():
         "## Table S2: feedback error with and without compensation (Multiple Tasks)",
         "## Fig. S7/S8: the point predicted 1 s and 2 s ahead (Multiple Tasks)",
     ]
-    assert len(SECTIONS) == 8 and text.startswith("# Results on the sample datasets")
+    assert len(SECTIONS) == 9 and text.startswith("# Results on the sample datasets")
+    assert "## Real motion" not in text  # the section is made by generate_results only
+
+
+def test_the_real_motion_lines_go_before_the_discussion():
+    from teleoplog.analysis.results import REAL_MOTION_TITLE
+
+    record = {"eval": EvalConfig(replay=ReplayConfig(ik=False)).to_dict(),
+              "predictor": asdict(PredictorConfig()), "model": {"path": "absent.npz"}}
+    report = EvalReport(config=record, motions=[])
+    text = render_results({"multiple-tasks": report}, {}, "abc123",
+                          ResultsConfig(Path("."), Path(".")), "(discussion)",
+                          [REAL_MOTION_TITLE, "", "(tables)"])
+    assert text.index(REAL_MOTION_TITLE) < text.index("## Discussion")
+    assert "The section \"Real motion\" is the exception" in text

@@ -16,31 +16,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from teleoplog.analysis.forecast import ProMPForecaster
-from teleoplog.analysis.motions import load_test_motions
-from teleoplog.analysis.portions import portion_errors
-from teleoplog.analysis.tables import TABLE_S1_PORTIONS as PORTIONS
+from teleoplog.analysis.real_motion import table_s1 as leave_one_out_table_s1
 from teleoplog.channels import HAND_CHANNELS
-from teleoplog.promp.model import ProMPModel
 from teleoplog.replay.api import replay_log
 from teleoplog.replay.config import ReplayConfig
 
 pytestmark = pytest.mark.slow
-
-
-def leave_one_out_table_s1(leave_one_out) -> dict[str, np.ndarray]:
-    """portion -> mean RMS [6 hand coordinates] over the held-out recordings (m)."""
-    errors: dict[str, list[np.ndarray]] = {p: [] for p in PORTIONS}
-    for reference, model_path in zip(leave_one_out.references, leave_one_out.models,
-                                     strict=True):
-        model = ProMPModel.load(model_path)
-        columns = [model.channels.index(c) for c in HAND_CHANNELS]
-        motions, _ = load_test_motions([reference], model.channels, model.segmentation)
-        forecaster = ProMPForecaster(model)
-        for motion in motions:
-            for error in portion_errors(motion, forecaster):
-                errors[error.portion].append(error.rms[columns])
-    return {p: np.mean(v, axis=0) for p, v in errors.items()}
 
 
 @pytest.mark.xfail(strict=True, reason="issue 20 point 2: hand z gets worse after "

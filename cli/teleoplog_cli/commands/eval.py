@@ -109,8 +109,11 @@ def eval_command(paths: tuple[Path, ...], model: Path, fmt: str | None, out: Pat
                                             "two sweep points, no IK).")
 @click.option("--preset", type=click.Choice(PRESETS), default="default", show_default=True,
               help="paper: the paper's S1 and S17-S29 as printed (docs/architecture.md).")
+@click.option("--real-motion/--no-real-motion", default=None,
+              help="The section on the shared Xsens recordings (about a minute; a line "
+                   "saying why when they are absent) [default: on; off with --quick].")
 def results_command(out: Path | None, work: Path | None, sample_logs: Path | None,
-                    workers: int, quick: bool, preset: str) -> None:
+                    workers: int, quick: bool, preset: str, real_motion: bool | None) -> None:
     """Evaluate the three sample datasets and write the results page (docs/results.md),
     next to the paper's Tables S1 and S2 (about 10 minutes on 2 cores)."""
     from teleoplog.analysis.results import ResultsConfig, generate_results
@@ -120,8 +123,9 @@ def results_command(out: Path | None, work: Path | None, sample_logs: Path | Non
     out = out or Path(f"docs/results{suffix}.md")
     work = work or Path(f"results_work{suffix.replace('-', '_')}")
     logs = sample_logs or sample_logs_dir()
-    config = (ResultsConfig.quick(logs, work, workers, preset) if quick
-              else ResultsConfig(logs, work, workers, preset=preset))
+    config = (ResultsConfig.quick(logs, work, workers, preset, bool(real_motion)) if quick
+              else ResultsConfig(logs, work, workers, preset=preset,
+                                 real_motion=real_motion is not False))
     with StageProgress() as progress:
         path = generate_results(out, config, progress.stage, progress.step)
     click.echo(f"wrote {path}")
