@@ -151,7 +151,7 @@ def test_ik_keeps_the_feet_and_tracks_the_hands(compensated):
 @pytest.mark.parametrize("options, message", [
     ({"backward_delay_s": -0.1}, "backward delay"),
     ({"jitter_buffer_s": -1.0}, "jitter buffer"),
-    ({"predictor": "oracle"}, "unknown predictor"),
+    ({"predictor": "crystal-ball"}, "unknown predictor"),
     ({"tick_rate_hz": 0.0}, "rates must be positive"),
 ])
 def test_impossible_options(options, message):
