@@ -363,6 +363,34 @@ def _setting(page: ResultsPage) -> list[str]:
     return lines
 
 
+def _calibration_section(page: ResultsPage) -> list[str]:
+    """The sample logs' spread against the paper's operators (issue 20, point 1)."""
+    from teleoplog.analysis.calibration import BAND, TARGET_RATIO, calibration_rows, markdown_table
+
+    rows = calibration_rows(seed=0)
+    inside = sum(BAND[0] <= r.ratio <= BAND[1] for r in rows)
+    kept = ", ".join(f"{scenario.replace('_', ' ')} {channel.replace('_', ' ')} at "
+                     f"{ratio:g}x" for (scenario, channel), ratio in TARGET_RATIO.items())
+    return [
+        "## The sample logs: as varied as the paper's operators", "",
+        "Table S1's `no obs` column is the spread of the test motions around their task's "
+        "mean. The generator's own variation (`record synth --variability tidy`, the sample "
+        "logs before issue 20) gave 3-15x less than the paper's operators; the default "
+        "`human` variability adds a per-repetition goal and excursion deviation per channel "
+        "(`teleoplog/data/variability.py`), fitted by `python -m "
+        "teleoplog.analysis.calibration --fit` so that the ratio to the paper is 1 "
+        f"({inside} of {len(rows)} channels inside {BAND[0]:g}-{BAND[1]:g}x; {kept}: beyond "
+        "it the simulated iCub falls, `TARGET_RATIO` in `teleoplog/analysis/calibration.py`)."
+        " Seed 0, Dataset Multiple Tasks, computed as Table S1 below; `spread` is the fitted "
+        "std (cm or rad). The paper gives no figure for the left arm: it mirrors the right "
+        "in box handling and holds still in bottle reaching.", "",
+        *markdown_table(rows), "",
+        "Before the calibration (the tidy generator, docs/results.md at commit 1435c08), "
+        "Table S2's hands ratio was 0.20-0.29 by default (the paper's 0.26-0.35); the "
+        "tables below are on the calibrated logs.", "",
+    ]
+
+
 def _table_s1_section(page: ResultsPage) -> list[str]:
     main = page.main
     window_s = main.config["predictor"]["recognition_window_ns"] / NS_PER_S
@@ -455,8 +483,8 @@ SCENARIOS = ((BOX_HANDLING, "Box handling"), (BOTTLE_REACHING, "Bottle reaching"
 """The paper's two Multiple Tasks scenarios, in its order, with their titles."""
 
 SECTIONS: tuple[Callable[[ResultsPage], list[str]], ...] = (
-    _header, _setting, _table_s1_section, _table_s2_section, _ahead_section, _sweep_section,
-    _other_datasets, _real_motion, _discussion_and_appendix,
+    _header, _setting, _calibration_section, _table_s1_section, _table_s2_section,
+    _ahead_section, _sweep_section, _other_datasets, _real_motion, _discussion_and_appendix,
 )
 """The page's sections in order: a new section is a function of the page added here."""
 

@@ -106,11 +106,10 @@ def test_an_old_layout_and_a_new_layout_replay_compare_by_value(tmp_path):
     """The same replay written by main (ReferenceVector) and now (JointState): the named
     vectors are compared value by value, the type change is reported as structure."""
     from teleoplog.analysis.diff import diff_logs
-    from teleoplog.replay.api import replay_log
-    from teleoplog.replay.config import ReplayConfig
-
     from teleoplog.data.demo_logs import write_demonstration
     from teleoplog.data.synth import dataset_specs, synthesize
+    from teleoplog.replay.api import replay_log
+    from teleoplog.replay.config import ReplayConfig
 
     root = Path(__file__).resolve().parents[2]
     old = root / "tests" / "data" / "old_format" / "replay_noik.mcap"

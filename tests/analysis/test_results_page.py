@@ -56,14 +56,18 @@ def test_the_recognition_window_lstm_rate_and_sweep_ik_come_from_the_configurati
 def test_the_page_is_its_sections_in_order():
     text = page(ReplayConfig(ik=False), PredictorConfig(), ResultsConfig(Path("."), Path(".")))
     headings = [line for line in text.splitlines() if line.startswith("## ")]
-    assert headings[:4] == [
+    assert headings[:5] == [
         "## Setting",
+        "## The sample logs: as varied as the paper's operators",
         "## Table S1: prediction error after observing part of the motion (Multiple Tasks)",
         "## Table S2: feedback error with and without compensation (Multiple Tasks)",
         "## Fig. S7/S8: the point predicted 1 s and 2 s ahead (Multiple Tasks)",
     ]
-    assert len(SECTIONS) == 9 and text.startswith("# Results on the sample datasets")
+    assert len(SECTIONS) == 10 and text.startswith("# Results on the sample datasets")
     assert "## Real motion" not in text  # the section is made by generate_results only
+    calibration = text[text.index("## The sample logs"):text.index("## Table S1")]
+    assert calibration.count("\n| box handling |") == 13
+    assert calibration.count("\n| bottle reaching |") == 13
 
 
 def test_the_real_motion_lines_go_before_the_discussion():
