@@ -354,7 +354,9 @@ def _setting(page: ResultsPage) -> list[str]:
         + ", model trained with `TrainConfig` defaults on the training split.",
         f"- LSTM (Multiple Tasks only, as the paper): {lstm.n_seeds} seeds, {lstm.epochs} "
         f"epochs, batches of {lstm.batch_size}, {lstm.hidden} hidden units, "
-        f"{lstm.rate_hz:g} Hz, relative inputs ({'on' if lstm.relative else 'off'}).",
+        f"{lstm.rate_hz:g} Hz, relative inputs ({'on' if lstm.relative else 'off'})"
+        + ("".join(f"; **{note}**" for note in page.main.notes if note.startswith("LSTM"))
+           or "") + ".",
         f"- Delay sweep: round trips {sweep[0]:g} to {sweep[-1]:g} s ({len(sweep)} points) on "
         f"{page.main.sweep[0]['n_motions'] if page.main.sweep else 0} Multiple Tasks "
         f"motions, whole-body IK {ik}." if sweep else "- No sweep.",
