@@ -172,7 +172,7 @@ CASES: list[tuple[str, list[str], str]] = [
                                    "--no-ik", "--out", "{file:empty_dir}"], "is a folder"),
     ("track-output-is-a-folder", ["track", "{log:good}", "--out", "{file:empty_dir}"],
      "is a folder"),
-    ("replay-unknown-predictor", ["replay", "{log:good}", *REPLAY, "--predictor", "oracle"],
+    ("replay-unknown-predictor", ["replay", "{log:good}", *REPLAY, "--predictor", "psychic"],
      "Invalid value"),
     # batch replay
     ("batch-zero-workers", ["batch", "replay", "{file:root}", "--out", "OUT", "--workers", "0",

@@ -138,7 +138,7 @@ def test_bad_configurations_are_config_errors():
     with pytest.raises(ConfigError, match="model"):
         make_predictor("promp", None)
     with pytest.raises(ConfigError, match="unknown predictor"):
-        make_predictor("oracle", None)
+        make_predictor("psychic", None)
 
 
 def test_consecutive_motions_are_each_recognised(trained_model, test_motions):
