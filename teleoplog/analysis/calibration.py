@@ -22,11 +22,15 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from teleoplog.analysis.forecast import ProMPForecaster
+from teleoplog.analysis.motions import EvalMotion
 from teleoplog.analysis.paper_tables import PAPER_CHANNELS, PAPER_TABLE_S1
+from teleoplog.analysis.portions import portion_errors
+from teleoplog.analysis.render.cells import Unit
 from teleoplog.channels import REFERENCE_CHANNELS, is_cartesian
 from teleoplog.data.demonstration import Demonstration
 from teleoplog.data.synth import dataset_specs, synthesize
@@ -34,7 +38,6 @@ from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING, scenario_of
 from teleoplog.data.variability import HUMAN, HUMAN_SPREAD, TIDY
 from teleoplog.promp.segmentation import detect_motion
 from teleoplog.promp.training import train_model
-from teleoplog.timebase import NS_PER_S
 
 DATASET = "multiple-tasks"
 """Table S1 is the paper's on Dataset Multiple Tasks."""
@@ -76,11 +79,10 @@ def no_obs_table(seed: int = 0, variability: str = HUMAN,
         bounds = detect_motion(demo.stamps_ns, values, model.channels, model.segmentation)
         if bounds is None:
             continue
-        onset, end = bounds
-        t_s = (demo.stamps_ns[onset:end + 1] - demo.stamps_ns[onset]) / NS_PER_S
-        prior = forecaster.prior(forecaster.task_index(demo.spec.task), t_s)
-        rms = np.sqrt(np.mean((prior - values[onset:end + 1]) ** 2, axis=0))
-        per_scenario.setdefault(scenario_of(demo.spec.task), []).append(rms)
+        motion = EvalMotion(Path(demo.spec.relative_path), demo.spec.task, demo.stamps_ns,
+                            values, model.channels, *bounds)
+        [no_obs] = portion_errors(motion, forecaster, portions=("no_obs",))
+        per_scenario.setdefault(scenario_of(demo.spec.task), []).append(no_obs.rms)
     return {scenario: dict(zip(model.channels, np.mean(rows, axis=0).tolist(), strict=True))
             for scenario, rows in per_scenario.items()}
 
@@ -89,6 +91,11 @@ def paper_no_obs(scenario: str, channel: str) -> float:
     """The paper's no-obs mean, in m or rad (its table prints cm for the Cartesian rows)."""
     value = PAPER_TABLE_S1[scenario][channel][0][0]
     return value / 100.0 if is_cartesian(channel) else value
+
+
+def target_no_obs(scenario: str, channel: str) -> float:
+    """What the fit aims at: the paper's no-obs mean times the channel's TARGET_RATIO."""
+    return paper_no_obs(scenario, channel) * TARGET_RATIO.get((scenario, channel), 1.0)
 
 
 @dataclass(frozen=True)
@@ -122,8 +129,7 @@ def calibration_rows(seed: int = 0) -> list[CalibrationRow]:
 def calibrate(seed: int = 0, rounds: int = 5) -> dict[str, dict[str, float]]:
     """Fit the spread table so that every channel's no-obs RMS equals the paper's."""
     base = no_obs_table(seed, TIDY)
-    spreads = {s: {c: paper_no_obs(s, c) * TARGET_RATIO.get((s, c), 1.0)
-                   for c, _ in PAPER_CHANNELS} for s in SCENARIOS}
+    spreads = {s: {c: target_no_obs(s, c) for c, _ in PAPER_CHANNELS} for s in SCENARIOS}
     for _ in range(rounds):
         measured = no_obs_table(seed, HUMAN, spreads)
         for scenario in SCENARIOS:
@@ -133,14 +139,9 @@ def calibrate(seed: int = 0, rounds: int = 5) -> dict[str, dict[str, float]]:
                 if s <= 0.0 or r <= b:
                     continue
                 gain = np.sqrt(r**2 - b**2) / s
-                target = paper_no_obs(scenario, channel) * TARGET_RATIO.get((scenario, channel),
-                                                                            1.0)
+                target = target_no_obs(scenario, channel)
                 spreads[scenario][channel] = float(np.sqrt(max(target**2 - b**2, 0.0)) / gain)
     return spreads
-
-
-def _unit_scale(channel: str) -> tuple[str, float]:
-    return ("cm", 100.0) if is_cartesian(channel) else ("rad", 1.0)
 
 
 def markdown_table(rows: list[CalibrationRow]) -> list[str]:
@@ -148,8 +149,9 @@ def markdown_table(rows: list[CalibrationRow]) -> list[str]:
     lines = ["| scenario | channel | unit | tidy | calibrated | paper | ratio | spread |",
              "|---|---|---|---|---|---|---|---|"]
     for row in rows:
-        unit, scale = _unit_scale(row.channel)
-        lines.append(f"| {row.scenario.replace('_', ' ')} | {row.label} | {unit} | "
+        unit = Unit.of("m" if is_cartesian(row.channel) else "rad")
+        scale = unit.scale
+        lines.append(f"| {row.scenario.replace('_', ' ')} | {row.label} | {unit.label} | "
                      f"{row.tidy * scale:.3f} | {row.human * scale:.3f} | "
                      f"{row.paper * scale:.3f} | {row.ratio:.2f} | {row.spread * scale:.3f} |")
     return lines
