@@ -29,6 +29,7 @@ from teleoplog.analysis.motions import load_test_motions
 from teleoplog.analysis.portions import portion_errors
 from teleoplog.analysis.tables import TABLE_S1_PORTIONS
 from teleoplog.channels import HAND_CHANNELS
+from teleoplog.data.shared import has_xsens_recordings
 from teleoplog.errors import ConfigError
 
 HOLD_S = 2.5
@@ -63,7 +64,7 @@ def prepare_leave_one_out(recordings: Path, work: Path) -> LeaveOneOut:
     from teleoplog.retarget.logs import retarget_log
 
     recordings, work = Path(recordings), Path(work)
-    if not recordings.is_dir() or not any(recordings.glob("p*.csv")):
+    if not has_xsens_recordings(recordings):
         raise ConfigError(f"{recordings}: no Xsens recording (p*.csv) there")
     work.mkdir(parents=True, exist_ok=True)
     human = import_xsens([recordings], work / "human", task=TASK)

@@ -29,7 +29,12 @@ from teleoplog.analysis.render.cells import replays_line
 from teleoplog.analysis.render.markdown import markdown_sweep, render_markdown
 from teleoplog.analysis.tables import TABLE_S1_LABELS, TABLE_S1_PORTIONS
 from teleoplog.data.demo_logs import load_demonstration, load_demonstrations
-from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
+from teleoplog.data.shared import (
+    XSENS_RECORDINGS,
+    has_xsens_recordings,
+    missing_reason,
+    shared_path,
+)
 from teleoplog.data.tasks import BOTTLE_REACHING, BOX_HANDLING, DATASETS
 from teleoplog.errors import TeleoplogError
 from teleoplog.files.atomic import write_bytes_atomically, write_text_atomically
@@ -581,7 +586,7 @@ def real_motion_section(recordings: Path, work: Path,
     from teleoplog.replay.config import DEFAULT_REFERENCE_LOWPASS_S
 
     recordings = Path(recordings)
-    if not recordings.is_dir() or not any(recordings.glob("p*.csv")):
+    if not has_xsens_recordings(recordings):
         return [f"Real motion (the shared Xsens recordings): skipped, "
                 f"{missing_reason(_shown(recordings))}.", ""]
     loo = prepared or prepare_leave_one_out(recordings, work)

@@ -28,6 +28,12 @@ def shared_path(relative: str) -> Path:
     return shared_dir() / relative
 
 
+def has_xsens_recordings(folder: Path) -> bool:
+    """Whether ``folder`` holds the Xsens recordings (a folder with ``p*.csv`` files)."""
+    folder = Path(folder)
+    return folder.is_dir() and any(folder.glob("p*.csv"))
+
+
 def missing_reason(path: Path) -> str:
     """Why a test needing ``path`` is skipped when it is absent."""
     return (f"shared data absent: no {path} (they are found at ../shared/ from the "

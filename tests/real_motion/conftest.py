@@ -13,7 +13,12 @@ from pathlib import Path
 import pytest
 
 from teleoplog.analysis.real_motion import HOLD_S, LeaveOneOut, prepare_leave_one_out
-from teleoplog.data.shared import XSENS_RECORDINGS, missing_reason, shared_path
+from teleoplog.data.shared import (
+    XSENS_RECORDINGS,
+    has_xsens_recordings,
+    missing_reason,
+    shared_path,
+)
 
 __all__ = ["HOLD_S", "LeaveOneOut"]
 
@@ -21,7 +26,7 @@ __all__ = ["HOLD_S", "LeaveOneOut"]
 @pytest.fixture(scope="session")
 def xsens_recordings() -> Path:
     folder = shared_path(XSENS_RECORDINGS)
-    if not folder.is_dir() or not any(folder.glob("p*.csv")):
+    if not has_xsens_recordings(folder):
         pytest.skip(missing_reason(folder))
     return folder
 

@@ -10,21 +10,10 @@ from __future__ import annotations
 
 import pytest
 
-from teleoplog.replay.api import replay_log
+from teleoplog.analysis.real_motion import falls
 from teleoplog.replay.config import DEFAULT_REFERENCE_LOWPASS_S, ReplayConfig
 
 pytestmark = pytest.mark.slow
-
-
-def _falls(leave_one_out, **options) -> list[str]:
-    fell = []
-    for reference, model in zip(leave_one_out.references, leave_one_out.models, strict=True):
-        for predictor in ("promp", "delayed"):
-            config = ReplayConfig(predictor=predictor, robot_side="simulated", **options)
-            _, summary = replay_log(reference, None, model, config)
-            if summary["fell_at_s"] is not None:
-                fell.append(f"{reference.stem}/{predictor} at {summary['fell_at_s']:.2f} s")
-    return fell
 
 
 def test_the_default_reference_lowpass_is_on_with_the_ik_only():
@@ -35,10 +24,10 @@ def test_the_default_reference_lowpass_is_on_with_the_ik_only():
 
 
 def test_no_fall_on_the_xsens_recordings_with_the_default_options(leave_one_out):
-    assert _falls(leave_one_out) == []
+    assert falls(leave_one_out) == []
 
 
 def test_without_the_lowpass_the_simulated_robot_falls(leave_one_out):
     """The paper's setting (no low-pass) is reachable, and the property above is not
     vacuous: the same replays fall without it."""
-    assert len(_falls(leave_one_out, reference_lowpass_s=0.0)) >= 3
+    assert len(falls(leave_one_out, reference_lowpass_s=0.0)) >= 3
