@@ -35,9 +35,10 @@ def test_no_tracked_file_names_an_absolute_machine_path():
     offenders = []
     for name in files:
         if name == "tests/data/test_shared.py" or not name.endswith(
-                (".py", ".md", ".toml", ".txt", ".cfg", ".yaml", ".json", "run")):
+                (".py", ".md", ".toml", ".txt", ".cfg", ".yaml", ".json", "run", ".mcap")):
             continue
-        text = (ROOT / name).read_text(errors="replace")
+        # Logs too: a provenance record names its inputs' paths.
+        text = (ROOT / name).read_bytes().decode("latin-1")
         for marker in ("/work/", "/home/", "/root/"):
             if marker in text:
                 offenders.append(f"{name}: {marker}")
